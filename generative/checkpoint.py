@@ -113,7 +113,8 @@ def load_checkpoint(path: str | Path | None = None) -> dict:
 def networks_from_checkpoint(checkpoint: dict, path: str | Path = "checkpoint") -> Networks:
     """Rebuild the four networks from a checkpoint dict (eval mode, no gradients)."""
     try:
-        config = ModelConfig(**checkpoint["model_config"])
+        # Checkpoints from before the minibatch statistic existed were trained without it.
+        config = ModelConfig(**{"minibatch_std": False, **checkpoint["model_config"]})
         nets = Networks.build(config, seed=0)
         nets.load_state_dict(checkpoint["state"])
     except (TypeError, KeyError, RuntimeError) as error:

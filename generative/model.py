@@ -39,6 +39,7 @@ class ModelConfig:
     label: int = 8
     noise_correlation: float = 1.0
     generator_hidden: int | None = 64  # the generator's LSTM width; None: ``hidden``
+    minibatch_std: bool = True  # the discriminator also sees the batch's spread
 
 
 def draw_noise(n: int, config: ModelConfig, generator: torch.Generator) -> torch.Tensor:
@@ -139,15 +140,25 @@ class Discriminator(nn.Module):
     def __init__(self, config: ModelConfig) -> None:
         super().__init__()
         self.labels = nn.Parameter(torch.empty(2, config.label))
+        self.minibatch_std = config.minibatch_std
         self.lstm = nn.LSTM(config.embedding + config.label, config.hidden, batch_first=True)
-        self.out = nn.Linear(2 * config.hidden, 1)
+        self.out = nn.Linear(2 * config.hidden + int(config.minibatch_std), 1)
 
     def forward(self, h: torch.Tensor, carefulness: torch.Tensor) -> torch.Tensor:
-        """h (B, T, E), carefulness (B,) -> logits (B,)."""
+        """h (B, T, E), carefulness (B,) -> logits (B,).
+
+        With ``minibatch_std`` the read-out also gets the standard deviation of the pooled
+        features over the batch, averaged to one number (Karras et al. 2018): a batch of
+        too similar samples then looks fake, which counters a generator that covers only
+        part of the real variety. Real and generated batches carry the same labels, so
+        the statistic compares like with like."""
         label = blend(self.labels, carefulness)  # (B, L)
         label = label[:, None, :].expand(-1, h.shape[1], -1)  # (B, T, L)
         y, _ = self.lstm(torch.cat([h, label], dim=-1))  # (B, T, H)
         pooled = torch.cat([y.mean(1), y.amax(1)], dim=-1)  # (B, 2H)
+        if self.minibatch_std:
+            spread = pooled.std(0, correction=0).mean().expand(len(pooled), 1)  # (B, 1)
+            pooled = torch.cat([pooled, spread], dim=-1)  # (B, 2H + 1)
         return self.out(pooled)[:, 0]
 
 

@@ -3,9 +3,9 @@
 ``Sampler.load()`` reads the shipped checkpoint; ``sample(style, n, seed)`` draws noise
 from a local ``torch.Generator`` seeded with ``seed`` (never the global RNG), runs the
 generator and the decoder without gradients, and ends each series at its slowest sample
-among the last few before the decoded *active* indicator falls below one half. The
-modules are put in eval mode once, at load, and never changed afterwards, so concurrent
-calls from several threads are safe.
+among the last few before the decoded *active* indicator falls below one half; draws that
+do not start and end at rest are drawn again. The modules are put in eval mode once, at
+load, and never changed afterwards, so concurrent calls from several threads are safe.
 """
 
 from __future__ import annotations
@@ -29,6 +29,12 @@ from generative.profile import STYLES, SpeedProfile, check_carefulness, check_st
 
 END_WINDOW = 4
 """A profile ends at its slowest sample among this many before the active indicator drops."""
+REST_LIMIT = 0.2
+"""A profile starts and ends below this fraction of its peak speed (the recorded movements:
+at most 0.18, median 0.06); draws that do not are drawn again."""
+MAX_REDRAWS = 20
+"""How many times a sample that is not at rest at both ends is drawn again (the share of
+such draws is at most a few per cent, so the cap is never reached in practice)."""
 MAX_SAMPLES = 10_000
 """Most profiles one call may ask for (bounds a request's memory, about 4 MB of noise)."""
 
@@ -56,21 +62,14 @@ def check_seed(seed: object) -> int:
     return _bounded_integer(seed, "seed", 0, 2**63 - 1, InvalidSeed)
 
 
-def generate(
+def _draw(
     nets: Networks,
     normalization: Normalization,
     carefulness: float,
     n: int,
     generator: torch.Generator,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Draw ``n`` padded samples at one carefulness: noise from ``generator``, the
-    generator and decoder without gradients, the speed decoded to m/s and zeroed after
-    each sample's end: the slowest of the ``END_WINDOW`` samples before the first step
-    (from ``MIN_SAMPLES`` on) where P(active) < 1/2.
-
-    Returns:
-        speed: (n, T) [m/s]; lengths: (n,) samples per profile.
-    """
+    """One pass of the networks: ``n`` padded samples and their lengths (see ``generate``)."""
     config = nets.config
     with torch.inference_mode():
         z = draw_noise(n, config, generator)  # (n, T, Z)
@@ -88,6 +87,46 @@ def generate(
     tail = np.take_along_axis(speed, last, axis=1)  # (n, W)
     lengths = np.take_along_axis(last, tail.argmin(1)[:, None], axis=1)[:, 0] + 1
     speed[np.arange(config.max_len)[None, :] >= lengths[:, None]] = 0.0
+    return speed, lengths
+
+
+def at_rest(speed: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """(n,) bool: whether each padded sample (n, T) of ``lengths`` starts and ends below
+    ``REST_LIMIT`` of its peak."""
+    peak = speed.max(1)
+    last = speed[np.arange(len(speed)), lengths - 1]
+    return (speed[:, 0] < REST_LIMIT * peak) & (last < REST_LIMIT * peak)
+
+
+def generate(
+    nets: Networks,
+    normalization: Normalization,
+    carefulness: float,
+    n: int,
+    generator: torch.Generator,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Draw ``n`` padded samples at one carefulness: noise from ``generator``, the
+    generator and decoder without gradients, the speed decoded to m/s and zeroed after
+    each sample's end: the slowest of the ``END_WINDOW`` samples before the first step
+    (from ``MIN_SAMPLES`` on) where P(active) < 1/2.
+
+    A sample that does not start and end at rest (``at_rest``) is drawn again, from the
+    same generator, up to ``MAX_REDRAWS`` times: the generator sometimes ends a careful
+    movement in the middle of a late corrective sub-movement, at 20 to 30 % of its peak,
+    where every recorded movement comes to rest first. What the sampler returns is thus
+    the model's distribution restricted to movements that start and end at rest.
+
+    Returns:
+        speed: (n, T) [m/s]; lengths: (n,) samples per profile.
+    """
+    speed, lengths = _draw(nets, normalization, carefulness, n, generator)
+    for _ in range(MAX_REDRAWS):
+        again = np.flatnonzero(~at_rest(speed, lengths))
+        if again.size == 0:
+            break
+        speed[again], lengths[again] = _draw(
+            nets, normalization, carefulness, again.size, generator
+        )
     return speed, lengths
 
 

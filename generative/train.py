@@ -5,7 +5,7 @@ series (speed and active indicator). Phase 2 (GAN): the encoder and decoder are 
 the generator learns to produce embedding sequences that the discriminator cannot tell
 from the encoder's embeddings of real movements of the same style (``adversarial_loss``),
 plus lambda = 100 times the paper's L2 term between generated and real embeddings, made
-paired by an inference network (``paired_l2``), plus a small KL term on that network.
+paired by an inference network (``paired_l2``), plus a KL term on that network.
 Snapshots of the (weight-averaged) generator are scored on the training split
 (``selection_score``) and the best is kept.
 
@@ -79,7 +79,7 @@ class TrainConfig:
     adam_betas: tuple[float, float] = (0.5, 0.9)
     l2_weight: float = 100.0
     l2_norm: bool = False
-    kl_weight: float = 1e-3
+    kl_weight: float = 1.0
     style_weight: float = 0.0
     ema_decay: float = 0.998
     select_every: int = 10

@@ -140,3 +140,25 @@ def test_style_critic_learns_real_styles_and_passes_gradients_to_the_generator()
     h_fake = nets.generator(draw_noise(16, CONFIG, torch.Generator().manual_seed(0)), c)
     style_loss(critic, h_fake, c).backward()
     assert nets.generator.lstm.weight_ih_l0.grad is not None
+
+
+def test_minibatch_std_lets_the_discriminator_see_a_collapsed_batch():
+    # The same movement repeated has zero spread; with the statistic on, the
+    # discriminator's logit for it depends on the rest of the batch, without it it does not.
+    torch.manual_seed(0)
+    varied = torch.rand(6, 12, 4)
+    collapsed = varied[:1].expand(6, -1, -1)
+    labels = torch.zeros(6)
+    for enabled in (True, False):
+        config = ModelConfig(
+            max_len=12, hidden=8, embedding=4, noise=3, label=2, minibatch_std=enabled
+        )
+        discriminator = Networks.build(config, seed=0).discriminator
+        with torch.no_grad():
+            discriminator.out.weight[0, -1] = 1.0  # give the last input a visible weight
+            alone = discriminator(collapsed, labels)[0]
+            among_others = discriminator(varied, labels)[0]
+        assert bool(torch.isfinite(alone)) and bool(torch.isfinite(among_others))
+        assert (abs(float(alone - among_others)) > 1e-4) == enabled
+    single = Networks.build(ModelConfig(max_len=12, hidden=8, embedding=4), seed=0)
+    assert bool(torch.isfinite(single.discriminator(varied[:1], labels[:1])).all())

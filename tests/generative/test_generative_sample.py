@@ -129,3 +129,24 @@ def test_bad_arguments_raise_typed_errors_naming_the_value(sampler, args, error,
 def test_bad_carefulness(sampler, value):
     with pytest.raises(InvalidCarefulness, match="carefulness"):
         sampler.sample("careful", 1, 0, carefulness=value)
+
+
+def test_draws_that_do_not_end_at_rest_are_drawn_again(sampler):
+    # The first pass is kept where it starts and ends at rest; the rest are redrawn from
+    # the same generator, so every returned profile is at rest at both ends.
+    import torch
+
+    from generative.sample import REST_LIMIT, _draw, at_rest
+
+    first, first_lengths = _draw(
+        sampler._nets, sampler._normalization, 1.0, 3000, torch.Generator().manual_seed(5)
+    )
+    speed, lengths = sampler.sample_arrays(1.0, 3000, seed=5)
+    kept = at_rest(first, first_lengths)
+    assert 0 < int((~kept).sum()) < 0.05 * len(kept)
+    assert np.array_equal(speed[kept], first[kept])
+    assert np.array_equal(lengths[kept], first_lengths[kept])
+    assert not np.array_equal(speed[~kept], first[~kept])
+    assert at_rest(speed, lengths).all()
+    ends = speed[np.arange(len(speed)), lengths - 1] / speed.max(1)
+    assert ends.max() < REST_LIMIT

@@ -128,3 +128,16 @@ def test_missing_and_corrupt_checkpoints_raise_typed_errors(tmp_path, tiny_check
     truncated.write_bytes(truncated.read_bytes()[:2000])
     with pytest.raises(InvalidCheckpoint):
         Sampler.load(truncated)
+
+
+def test_checkpoints_from_before_the_minibatch_statistic_still_load(tmp_path, tiny_dataset):
+    # Written by earlier code: no "minibatch_std" in the model config, a discriminator
+    # without the extra input. It must load as what it was, not as today's default.
+    from dataclasses import replace
+
+    config = TrainConfig(ae_epochs=2, gan_epochs=2, batch_size=16, seed=9)
+    old = train(tiny_dataset, replace(TINY_MODEL, minibatch_std=False), config, progress=False)
+    del old["model_config"]["minibatch_std"]
+    save_checkpoint(old, tmp_path / "old.pt")
+    profiles = Sampler.load(tmp_path / "old.pt").sample("careful", 3, seed=0)
+    assert len(profiles) == 3
