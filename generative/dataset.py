@@ -55,6 +55,10 @@ MIN_SAMPLES = 5
 DEFAULT_DATASET = Path(__file__).parent / "data" / "human_transport_22hz.csv.gz"
 REQUIRED_COLUMNS = ("movement_id", "participant", "style", "weight", "time")
 POSITION_COLUMNS = ("x", "y", "z")
+GRID_TOLERANCE = 1e-3
+"""Share of a sample period by which a time may fall short of a grid point and still
+count as on it (times written with 6 decimals are off by up to 5e-7 s, 1e-5 periods at
+22 Hz)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,8 +96,13 @@ class Movement:
 
     def resampled(self, dt: float) -> np.ndarray:
         """Speed [m/s] linearly interpolated on ``0, dt, 2 dt, ...`` from the first sample;
-        shape (M,), M = floor(duration / dt + 1e-6) + 1."""
-        count = math.floor(self.duration / dt + 1e-6) + 1
+        shape (M,), M = floor(duration / dt + GRID_TOLERANCE) + 1.
+
+        The tolerance keeps the last sample of a movement whose times were written with a
+        few decimals: 26 periods of 1/22 s stored as 1.181818 s are 25.99999 periods, and a
+        plain floor would drop the last sample. A grid point that falls up to
+        ``GRID_TOLERANCE`` periods after the last sample takes that sample's speed."""
+        count = math.floor(self.duration / dt + GRID_TOLERANCE) + 1
         grid = self.time[0] + np.arange(count) * dt
         return np.interp(grid, self.time, self.speed)
 

@@ -210,3 +210,22 @@ def test_missing_file_and_broken_gzip(tmp_path):
     broken.write_bytes(gzip.compress(b"movement_id,participant\n")[:12])
     with pytest.raises(InvalidDataset, match="broken gzip"):
         load_dataset(broken)
+
+
+def test_resampling_keeps_every_sample_of_a_file_written_with_six_decimals(tmp_path):
+    # 26 periods of 1/22 s are written as 1.181818 s: a plain floor(duration / dt) made 26
+    # intervals 25 and dropped the last sample of 457 of the 1001 shipped movements.
+    dt = 1 / 22
+    speed = np.sin(np.linspace(0.0, np.pi, 27)) + 0.01
+    movement = Movement("m1", "p1", "careful", "light", np.arange(27) * dt, speed)
+    path = tmp_path / "six_decimals.csv"
+    write_dataset(path, [movement])
+    assert "1.181818" in path.read_text()
+    loaded = load_dataset(path).movements[0]
+    resampled = loaded.resampled(dt)
+    assert resampled.size == 27
+    np.testing.assert_allclose(resampled, speed, atol=1e-5)
+
+
+def test_no_shipped_movement_loses_a_sample_when_resampled(shipped):
+    assert all(m.resampled(shipped.dt).size == m.time.size for m in shipped)
