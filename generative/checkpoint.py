@@ -1,7 +1,10 @@
 """Checkpoint files: the layout, an atomic writer, a validating reader.
 
-A checkpoint is a ``torch.save``d dict of plain Python values and tensors, readable with
-``weights_only=True`` (no pickled code):
+Two model families have checkpoints: the paper's LSTM autoencoder + conditional GAN
+(``"gesto-cgan/1"``, laid out below) and the flow-matching model (``"gesto-flow/1"``, see
+``generative.flow_train``: the same keys, with ``length_model`` added and the state of one
+velocity field). A checkpoint is a ``torch.save``d dict of plain Python values and
+tensors, readable with ``weights_only=True`` (no pickled code):
 
 * ``format``: ``"gesto-cgan/1"``;
 * ``model_config``, ``train_config``: the dataclasses as dicts (nanoGPT style: the file
@@ -24,10 +27,17 @@ import numpy as np
 import torch
 
 from generative.errors import CheckpointNotFound, InvalidCheckpoint
+from generative.flow_model import FLOW_FORMAT
 from generative.model import ModelConfig, Networks
 
 CHECKPOINT_FORMAT = "gesto-cgan/1"
-DEFAULT_CHECKPOINT = Path(__file__).parent / "checkpoints" / "cgan.pt"
+SHIPPED_CHECKPOINTS = {
+    "flow": Path(__file__).parent / "checkpoints" / "flow.pt",
+    "cgan": Path(__file__).parent / "checkpoints" / "cgan.pt",
+}
+"""The shipped checkpoint of each model family."""
+DEFAULT_CHECKPOINT = SHIPPED_CHECKPOINTS["flow"]
+"""The flow-matching model: it passes the strong evaluation, the GAN does not (README)."""
 
 
 @dataclass(frozen=True)
@@ -81,6 +91,8 @@ REQUIRED_KEYS = (
     "classifier",
     "state",
 )
+FORMATS = {CHECKPOINT_FORMAT: REQUIRED_KEYS, FLOW_FORMAT: (*REQUIRED_KEYS, "length_model")}
+"""Each known format and the keys its checkpoints must have."""
 
 
 def load_checkpoint(path: str | Path | None = None) -> dict:
@@ -97,21 +109,23 @@ def load_checkpoint(path: str | Path | None = None) -> dict:
         checkpoint = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as error:  # torch raises many kinds for a truncated or foreign file
         raise InvalidCheckpoint(f"checkpoint {str(path)!r} cannot be read: {error}") from None
-    if not isinstance(checkpoint, dict) or checkpoint.get("format") != CHECKPOINT_FORMAT:
+    if not isinstance(checkpoint, dict) or checkpoint.get("format") not in FORMATS:
         found = (
             checkpoint.get("format") if isinstance(checkpoint, dict) else type(checkpoint).__name__
         )
         raise InvalidCheckpoint(
-            f"checkpoint {str(path)!r} has format {found!r}, expected {CHECKPOINT_FORMAT!r}"
+            f"checkpoint {str(path)!r} has format {found!r}, expected one of "
+            f"{', '.join(map(repr, FORMATS))}"
         )
-    missing = [key for key in REQUIRED_KEYS if key not in checkpoint]
+    missing = [key for key in FORMATS[checkpoint["format"]] if key not in checkpoint]
     if missing:
         raise InvalidCheckpoint(f"checkpoint {str(path)!r} lacks {', '.join(missing)}")
     return checkpoint
 
 
 def networks_from_checkpoint(checkpoint: dict, path: str | Path = "checkpoint") -> Networks:
-    """Rebuild the four networks from a checkpoint dict (eval mode, no gradients)."""
+    """Rebuild the GAN's networks from a ``gesto-cgan/1`` checkpoint dict (eval mode, no
+    gradients)."""
     try:
         # Checkpoints from before the minibatch statistic existed were trained without it.
         config = ModelConfig(**{"minibatch_std": False, **checkpoint["model_config"]})
@@ -124,3 +138,18 @@ def networks_from_checkpoint(checkpoint: dict, path: str | Path = "checkpoint") 
         part.eval()
         part.requires_grad_(False)
     return nets
+
+
+def field_from_checkpoint(checkpoint: dict, path: str | Path = "checkpoint"):
+    """Rebuild the velocity field of a ``gesto-flow/1`` checkpoint dict (eval mode, no
+    gradients)."""
+    from generative.flow_model import FlowConfig, VelocityField
+
+    try:
+        field = VelocityField(FlowConfig(**checkpoint["model_config"]))
+        field.load_state_dict(checkpoint["state"]["field"])
+    except (TypeError, KeyError, RuntimeError) as error:
+        raise InvalidCheckpoint(f"checkpoint {str(path)!r} has unusable weights: {error}") from None
+    field.eval()
+    field.requires_grad_(False)
+    return field

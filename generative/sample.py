@@ -1,16 +1,20 @@
-"""``Sampler``: speed profiles from a trained checkpoint.
+"""``Sampler``: speed profiles from a trained checkpoint of either model family.
 
-``Sampler.load()`` reads the shipped checkpoint; ``sample(style, n, seed)`` draws noise
-from a local ``torch.Generator`` seeded with ``seed`` (never the global RNG), runs the
-generator and the decoder without gradients, and ends each series at its slowest sample
-among the last few before the decoded *active* indicator falls below one half; draws that
-do not start and end at rest are drawn again. The modules are put in eval mode once, at
-load, and never changed afterwards, so concurrent calls from several threads are safe.
+``Sampler.load()`` reads the shipped checkpoint (the flow-matching model; the paper's GAN
+is ``SHIPPED_CHECKPOINTS["cgan"]``); ``sample(style, n, seed)`` draws every random number
+from a local ``torch.Generator`` seeded with ``seed`` (never the global RNG) and runs the
+networks without gradients. The GAN's series end at their slowest sample among the last
+few before the decoded *active* indicator falls below one half; the flow model's length
+comes from its length model. For both, draws that do not start and end at rest are drawn
+again. The modules are put in eval mode once, at load, and never changed afterwards, so
+concurrent calls from several threads are safe.
 """
 
 from __future__ import annotations
 
 import operator
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -19,11 +23,13 @@ import torch
 from generative.checkpoint import (
     DEFAULT_CHECKPOINT,
     Normalization,
+    field_from_checkpoint,
     load_checkpoint,
     networks_from_checkpoint,
 )
 from generative.dataset import MIN_SAMPLES
 from generative.errors import InvalidSampleCount, InvalidSeed
+from generative.flow_model import FLOW_FORMAT, FlowNormalization, LengthModel, draw_series
 from generative.model import Networks, draw_noise
 from generative.profile import STYLES, SpeedProfile, check_carefulness, check_style
 
@@ -98,6 +104,33 @@ def at_rest(speed: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     return (speed[:, 0] < REST_LIMIT * peak) & (last < REST_LIMIT * peak)
 
 
+Draw = Callable[[float, int, torch.Generator], tuple[np.ndarray, np.ndarray]]
+"""(carefulness, n, generator) -> padded speed (n, T) [m/s] and lengths (n,): one pass of a
+model family's networks."""
+
+
+def redraw_until_at_rest(
+    draw: Draw, carefulness: float, n: int, generator: torch.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` samples of ``draw``, each one that does not start and end at rest (``at_rest``)
+    drawn again, from the same generator, up to ``MAX_REDRAWS`` times. The GAN sometimes
+    ends a careful movement in the middle of a late corrective sub-movement, at 20 to 30 %
+    of its peak, where every recorded movement comes to rest first. What the sampler
+    returns is thus the model's distribution restricted to movements that start and end
+    at rest.
+
+    Returns:
+        speed: (n, T) [m/s]; lengths: (n,) samples per profile.
+    """
+    speed, lengths = draw(carefulness, n, generator)
+    for _ in range(MAX_REDRAWS):
+        again = np.flatnonzero(~at_rest(speed, lengths))
+        if again.size == 0:
+            break
+        speed[again], lengths[again] = draw(carefulness, again.size, generator)
+    return speed, lengths
+
+
 def generate(
     nets: Networks,
     normalization: Normalization,
@@ -105,44 +138,44 @@ def generate(
     n: int,
     generator: torch.Generator,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Draw ``n`` padded samples at one carefulness: noise from ``generator``, the
-    generator and decoder without gradients, the speed decoded to m/s and zeroed after
+    """Draw ``n`` padded samples of the GAN at one carefulness: noise from ``generator``,
+    the generator and decoder without gradients, the speed decoded to m/s and zeroed after
     each sample's end: the slowest of the ``END_WINDOW`` samples before the first step
-    (from ``MIN_SAMPLES`` on) where P(active) < 1/2.
-
-    A sample that does not start and end at rest (``at_rest``) is drawn again, from the
-    same generator, up to ``MAX_REDRAWS`` times: the generator sometimes ends a careful
-    movement in the middle of a late corrective sub-movement, at 20 to 30 % of its peak,
-    where every recorded movement comes to rest first. What the sampler returns is thus
-    the model's distribution restricted to movements that start and end at rest.
+    (from ``MIN_SAMPLES`` on) where P(active) < 1/2; redrawn until at rest
+    (``redraw_until_at_rest``).
 
     Returns:
         speed: (n, T) [m/s]; lengths: (n,) samples per profile.
     """
-    speed, lengths = _draw(nets, normalization, carefulness, n, generator)
-    for _ in range(MAX_REDRAWS):
-        again = np.flatnonzero(~at_rest(speed, lengths))
-        if again.size == 0:
-            break
-        speed[again], lengths[again] = _draw(
-            nets, normalization, carefulness, again.size, generator
-        )
-    return speed, lengths
+    return redraw_until_at_rest(partial(_draw, nets, normalization), carefulness, n, generator)
+
+
+def _family_draw(checkpoint: dict, path: str | Path) -> Draw:
+    """The one-pass draw of a checkpoint's model family."""
+    if checkpoint["format"] == FLOW_FORMAT:
+        field = field_from_checkpoint(checkpoint, path)
+        lengths = checkpoint["length_model"]
+        quantiles = LengthModel(tuple(tuple(lengths[s]) for s in STYLES)).quantile_table()
+        normalization = FlowNormalization(**checkpoint["normalization"])
+        return partial(draw_series, field, normalization, quantiles)
+    nets = networks_from_checkpoint(checkpoint, path)
+    return partial(_draw, nets, Normalization(**checkpoint["normalization"]))
 
 
 class Sampler:
-    """Draws speed profiles from the conditional GAN of one checkpoint.
+    """Draws speed profiles from the model of one checkpoint (flow-matching or GAN).
 
     Attributes:
         dt: sample period of the profiles [s] (the training data's: 1/22 s shipped).
+        family: ``"flow"`` or ``"cgan"``.
         checkpoint_path: where it was loaded from.
         info: the checkpoint's metadata (configs, normalization, dataset, losses), no weights.
     """
 
     def __init__(self, checkpoint: dict, path: str | Path = "checkpoint") -> None:
-        self._nets: Networks = networks_from_checkpoint(checkpoint, path)
-        self._normalization = Normalization(**checkpoint["normalization"])
-        self.dt = self._normalization.dt
+        self._draw = _family_draw(checkpoint, path)
+        self.family = "flow" if checkpoint["format"] == FLOW_FORMAT else "cgan"
+        self.dt = float(checkpoint["normalization"]["dt"])
         self.checkpoint_path = str(path)
         self.info = {key: value for key, value in checkpoint.items() if key != "state"}
 
@@ -162,7 +195,7 @@ class Sampler:
         carefulness = check_carefulness(carefulness)
         n, seed = check_count(n), check_seed(seed)
         generator = torch.Generator().manual_seed(seed)
-        return generate(self._nets, self._normalization, carefulness, n, generator)
+        return redraw_until_at_rest(self._draw, carefulness, n, generator)
 
     def sample(
         self, style: str | None, n: int, seed: int, carefulness: float | None = None

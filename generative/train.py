@@ -7,7 +7,8 @@ from the encoder's embeddings of real movements of the same style (``adversarial
 plus lambda = 100 times the paper's L2 term between generated and real embeddings, made
 paired by an inference network (``paired_l2``), plus a KL term on that network.
 Snapshots of the (weight-averaged) generator are scored on the training split
-(``selection_score``) and the best is kept.
+(``selection_score``) and the best is kept. The split into train, validation and test is
+``generative.splits.split_dataset``'s, shared with the flow-matching model.
 
 The losses are plain functions of the networks and tensors, so tests can call them. Every
 random draw (split, batches, noise, initial weights) comes from generators seeded by
@@ -52,6 +53,7 @@ from generative.model import (
 )
 from generative.profile import STYLES
 from generative.sample import generate
+from generative.splits import split_dataset
 
 
 @dataclass(frozen=True)
@@ -65,6 +67,7 @@ class TrainConfig:
 
     seed: int = 0
     split_seed: int = 0
+    validation_fraction: float = 0.2
     test_fraction: float = 0.2
     ae_epochs: int = 200
     ae_batch_size: int = 32
@@ -101,20 +104,6 @@ class Losses:
     selection_epochs: list[int] = field(default_factory=list)
     selection_scores: list[float] = field(default_factory=list)
     selected_epoch: int | None = None
-
-
-def split_ids(dataset: Dataset, test_fraction: float, seed: int) -> tuple[list[str], list[str]]:
-    """Train and test movement ids, stratified by (style, weight); seeded."""
-    rng = np.random.default_rng(seed)
-    train, test = [], []
-    for style in STYLES:
-        for weight in ("light", "heavy"):
-            ids = [m.movement_id for m in dataset if m.style == style and m.weight == weight]
-            ids = [ids[i] for i in rng.permutation(len(ids))]
-            cut = round(len(ids) * test_fraction)
-            test += ids[:cut]
-            train += ids[cut:]
-    return sorted(train), sorted(test)
 
 
 def to_tensors(
@@ -302,8 +291,13 @@ def train(
         )
     started = time.perf_counter()
     torch.set_num_threads(max(1, train_config.threads))
-    train_ids, test_ids = split_ids(dataset, train_config.test_fraction, train_config.split_seed)
-    train_set = dataset.subset(train_ids)
+    split = split_dataset(
+        dataset,
+        train_config.validation_fraction,
+        train_config.test_fraction,
+        train_config.split_seed,
+    )
+    train_set = dataset.subset(split.train)
     speeds = [m.resampled(dataset.dt) for m in train_set]
     normalization = Normalization(
         dt=dataset.dt,
@@ -451,8 +445,7 @@ def train(
             "path": Path(dataset.path).name,
             "sha256": dataset.sha256,
             "movements": len(dataset),
-            "train_ids": train_ids,
-            "test_ids": test_ids,
+            **split.as_dict(),
         },
         "losses": asdict(losses),
         "classifier": classifier,

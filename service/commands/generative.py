@@ -13,32 +13,55 @@ from pathlib import Path
 def register(subparsers: argparse._SubParsersAction) -> None:
     dataset = subparsers.add_parser(
         "dataset",
-        help="write the synthesized stand-in human dataset (CSV, gzip if FILE ends in .gz)",
+        help="write the synthesized stand-in human dataset, or convert motion-capture "
+        "recordings (CSV, gzip if FILE ends in .gz)",
         description="Synthesize the stand-in for the paper's (non-public) 22 Hz recording: "
-        "1001 transport movements in the documented CSV format.",
+        "1001 transport movements in the documented CSV format. With --from-recordings, "
+        "convert a folder of the public objects-manipulation motion-capture recordings "
+        "instead (one transport per trial; see generative/recordings.py).",
     )
     dataset.add_argument("--out", required=True, type=Path, help="file to write (.csv or .csv.gz)")
     dataset.add_argument(
         "--seed", type=int, default=0, help="synthesis seed (default 0, the shipped file)"
     )
+    dataset.add_argument(
+        "--from-recordings",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="convert the recordings in DIR (one folder per participant, one CSV per trial) "
+        "instead of synthesizing",
+    )
     dataset.set_defaults(func=_dataset)
 
     train = subparsers.add_parser(
         "train",
-        help="train the autoencoder and the conditional GAN; write a checkpoint",
-        description="Train on a dataset file (the shipped stand-in by default) and write a "
-        "checkpoint atomically. The shipped checkpoint came from "
-        "`gesto train --out generative/checkpoints/cgan.pt`.",
+        help="train a speed-profile model (flow matching, or the paper's GAN); write a checkpoint",
+        description="Train on a dataset file or recording folder (the shipped stand-in by "
+        "default) and write a checkpoint atomically. The shipped checkpoints came from "
+        "`gesto train --out generative/checkpoints/flow.pt` and "
+        "`gesto train --model cgan --out generative/checkpoints/cgan.pt`.",
     )
     train.add_argument(
-        "--data", type=Path, default=None, help="dataset file (default: the shipped one)"
+        "--model",
+        choices=("flow", "cgan"),
+        default="flow",
+        help="flow: conditional flow matching (default, shipped); cgan: the paper's "
+        "LSTM autoencoder + conditional GAN",
     )
     train.add_argument(
-        "--out", type=Path, default=Path("cgan.pt"), help="checkpoint to write (default ./cgan.pt)"
+        "--data",
+        type=Path,
+        default=None,
+        help="dataset file, or a folder of motion-capture recordings (default: the shipped file)",
+    )
+    train.add_argument(
+        "--out", type=Path, default=Path("model.pt"), help="checkpoint (default ./model.pt)"
     )
     train.add_argument("--seed", type=int, default=None, help="training seed (default 0)")
-    train.add_argument("--ae-epochs", type=int, default=None, help="autoencoder epochs")
-    train.add_argument("--gan-epochs", type=int, default=None, help="GAN epochs")
+    train.add_argument("--steps", type=int, default=None, help="flow: optimizer steps")
+    train.add_argument("--ae-epochs", type=int, default=None, help="cgan: autoencoder epochs")
+    train.add_argument("--gan-epochs", type=int, default=None, help="cgan: GAN epochs")
     train.add_argument("--batch-size", type=int, default=None)
     train.add_argument("--threads", type=int, default=None, help="torch CPU threads (default 1)")
     train.add_argument("--quiet", action="store_true", help="no progress bars")
@@ -85,8 +108,15 @@ def _dataset(args: argparse.Namespace) -> int:
     from generative.dataset import load_dataset, write_dataset
     from generative.synthesize import dataset_comments, synthesize_dataset
 
-    movements = synthesize_dataset(args.seed)
-    write_dataset(args.out, movements, dataset_comments(args.seed))
+    if args.from_recordings is not None:
+        from generative.recordings import load_recordings, recording_comments
+
+        recorded = load_recordings(args.from_recordings)
+        print(recorded.report.summary())
+        write_dataset(args.out, recorded.movements, recording_comments(recorded))
+    else:
+        movements = synthesize_dataset(args.seed)
+        write_dataset(args.out, movements, dataset_comments(args.seed))
     dataset = load_dataset(args.out)
     counts = ", ".join(f"{s} {w}: {c}" for (s, w), c in dataset.counts().items())
     print(f"wrote {args.out}: {len(dataset)} movements at {1 / dataset.dt:.4g} Hz ({counts})")
@@ -94,29 +124,34 @@ def _dataset(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
-    from dataclasses import replace
-
     from generative.checkpoint import save_checkpoint
-    from generative.dataset import load_dataset
-    from generative.train import TrainConfig, train
+    from generative.recipes import train_family
+    from generative.recordings import load_any
 
-    config = TrainConfig()
-    overrides = {
-        "seed": args.seed,
-        "ae_epochs": args.ae_epochs,
-        "gan_epochs": args.gan_epochs,
-        "batch_size": args.batch_size,
-        "threads": args.threads,
-    }
-    config = replace(config, **{k: v for k, v in overrides.items() if v is not None})
-    dataset = load_dataset(args.data)
-    checkpoint = train(dataset, train_config=config, progress=not args.quiet)
+    overrides = {"seed": args.seed, "batch_size": args.batch_size, "threads": args.threads}
+    if args.model == "flow":
+        if args.ae_epochs is not None or args.gan_epochs is not None:
+            raise SystemExit("gesto train: --ae-epochs and --gan-epochs are for --model cgan")
+        overrides["steps"] = args.steps
+    else:
+        if args.steps is not None:
+            raise SystemExit("gesto train: --steps is for --model flow")
+        overrides.update(ae_epochs=args.ae_epochs, gan_epochs=args.gan_epochs)
+    dataset = load_any(args.data, progress=not args.quiet)
+    if getattr(dataset, "report", None) is not None:  # read from recordings
+        print(dataset.report.summary())
+    checkpoint = train_family(args.model, dataset, progress=not args.quiet, **overrides)
     save_checkpoint(checkpoint, args.out)
     losses = checkpoint["losses"]
+    if args.model == "flow":
+        fit = (
+            f"validation loss {min(losses['validation']):.4f} at step {losses['selected_step']}"
+        )
+    else:
+        fit = f"autoencoder loss {losses['autoencoder'][-1]:.5f}"
     print(
-        f"wrote {args.out}: trained on {len(checkpoint['dataset']['train_ids'])} of "
-        f"{len(dataset)} movements in {checkpoint['train_seconds']:.1f} s; "
-        f"autoencoder loss {losses['autoencoder'][-1]:.5f}, "
+        f"wrote {args.out} ({args.model}): trained on {len(checkpoint['dataset']['train_ids'])} "
+        f"of {len(dataset)} movements in {checkpoint['train_seconds']:.1f} s; {fit}, "
         f"carefulness classifier train accuracy {checkpoint['classifier']['train_accuracy']:.3f}"
     )
     return 0

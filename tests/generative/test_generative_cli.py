@@ -66,6 +66,8 @@ def test_train_then_sample_then_evaluate(tmp_path, tiny_data, capsys):
     checkpoint = tmp_path / "tiny.pt"
     argv = [
         "train",
+        "--model",
+        "cgan",
         "--data",
         str(tiny_data),
         "--out",

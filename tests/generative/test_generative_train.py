@@ -10,7 +10,8 @@ from generative import CheckpointNotFound, InvalidCheckpoint, InvalidDataset, Sa
 from generative.checkpoint import load_checkpoint, save_checkpoint
 from generative.dataset import load_dataset
 from generative.model import ModelConfig
-from generative.train import TrainConfig, split_ids, train
+from generative.splits import split_dataset
+from generative.train import TrainConfig, train
 
 TINY_MODEL = ModelConfig(hidden=16, embedding=4, noise=4, label=2, generator_hidden=None)
 TINY_TRAINING = TrainConfig(ae_epochs=40, gan_epochs=12, batch_size=16, seed=3)
@@ -45,10 +46,9 @@ def test_tiny_training_reduces_its_losses(tiny_checkpoint):
 def test_checkpoint_holds_what_sampling_and_reproduction_need(tiny_checkpoint, tiny_dataset):
     ck = tiny_checkpoint
     assert ck["dataset"]["sha256"] == tiny_dataset.sha256
-    assert sorted(ck["dataset"]["train_ids"] + ck["dataset"]["test_ids"]) == sorted(
-        m.movement_id for m in tiny_dataset
-    )
-    assert not set(ck["dataset"]["train_ids"]) & set(ck["dataset"]["test_ids"])
+    parts = [ck["dataset"][f"{part}_ids"] for part in ("train", "validation", "test")]
+    assert sorted(sum(parts, [])) == sorted(m.movement_id for m in tiny_dataset)
+    assert all(not set(a) & set(b) for a in parts for b in parts if a is not b)
     assert ck["normalization"]["dt"] == pytest.approx(1 / 22)
     longest = max(len(m.resampled(1 / 22)) for m in tiny_dataset.subset(ck["dataset"]["train_ids"]))
     assert ck["model_config"]["max_len"] == longest + TINY_TRAINING.pad_margin
@@ -66,11 +66,13 @@ def test_training_is_seeded(tiny_dataset):
 
 
 def test_split_is_stratified_and_seeded(tiny_dataset):
-    train_ids, test_ids = split_ids(tiny_dataset, 0.25, seed=1)
-    assert split_ids(tiny_dataset, 0.25, seed=1) == (train_ids, test_ids)
-    assert split_ids(tiny_dataset, 0.25, seed=2) != (train_ids, test_ids)
-    styles = [m.style for m in tiny_dataset.subset(test_ids)]
-    assert styles.count("careful") == styles.count("not_careful") == 6
+    split = split_dataset(tiny_dataset, 0.25, 0.25, seed=1)
+    assert split_dataset(tiny_dataset, 0.25, 0.25, seed=1) == split
+    assert split_dataset(tiny_dataset, 0.25, 0.25, seed=2) != split
+    for part in ("validation", "test"):
+        styles = [m.style for m in tiny_dataset.subset(split.ids(part))]
+        assert styles.count("careful") == styles.count("not_careful") == 6
+    assert len(split.train) == len(tiny_dataset) - 24
 
 
 def test_training_needs_both_styles(tiny_dataset):

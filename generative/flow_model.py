@@ -1,0 +1,225 @@
+"""A conditional flow-matching model of speed series: the velocity field and the length model.
+
+Why a second family beside the paper's LSTM autoencoder + GAN: under strong judges (a
+2-layer GRU on the series, gradient-boosted trees on smoothness features) the GAN's
+samples were told from recorded movements almost perfectly, because they were smoother
+and less varied than the data. Flow matching (Lipman et al. 2023, "Flow Matching for
+Generative Modeling", ICLR; rectified flow, Liu et al. 2023) regresses a velocity field
+that carries Gaussian noise to the data along straight lines; it has no adversarial game
+to collapse and matches the data's spread and texture, marker noise included. See the
+README's generative section for the evaluation of both.
+
+A movement of ``L`` samples is modelled as p(L | c) p(x | L, c):
+
+* ``LengthModel``: per style, a Gaussian kernel density of the training movements' log
+  durations (Silverman's bandwidth). A carefulness c between the styles takes, for one
+  uniform draw u, ``exp((1 - c) Q_nc(u) + c Q_c(u))``: the same quantile of each style's
+  distribution, blended, so that a sweep over c moves one draw monotonically.
+* ``VelocityField``: an MLP on the whole padded series x (T values: the normalized square
+  root of the speed, zero after the movement), the flow time tau, the blended label
+  embedding, log L, and each step's phase ``t / (L - 1)`` (-1 after the end). The loss is
+  masked to the movement's samples, so padding never matters.
+
+Shapes: B batch, T ``max_len``. Sampling integrates dx/dtau = v(x, tau) from tau = 0
+(standard normal) to 1 with ``ode_steps`` midpoint steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch import nn
+from torch.nn import functional as F
+
+from generative.dataset import MIN_SAMPLES
+from generative.profile import STYLES
+
+FLOW_FORMAT = "gesto-flow/1"
+
+
+@dataclass(frozen=True)
+class FlowConfig:
+    """Sizes of the velocity field. ``max_len`` is the padded length T in samples (training
+    sets it to the longest training movement plus a margin)."""
+
+    max_len: int = 60
+    hidden: int = 512
+    layers: int = 4
+    label: int = 16
+    time_frequencies: int = 8
+    ode_steps: int = 4
+
+
+@dataclass(frozen=True)
+class FlowNormalization:
+    """Speed v [m/s] enters as ``(sqrt(v / speed_scale) - mean) / std``: the square root
+    spreads the near-rest samples (marker noise, a few per cent of the peak) that a linear
+    scale squeezes against zero; mean and std are over the training movements' samples."""
+
+    dt: float
+    speed_scale: float
+    max_len: int
+    mean: float
+    std: float
+
+    def encode(self, speed: np.ndarray) -> np.ndarray:
+        return (np.sqrt(np.asarray(speed) / self.speed_scale) - self.mean) / self.std
+
+    def decode(self, units: np.ndarray) -> np.ndarray:
+        root = np.clip(np.asarray(units, dtype=np.float64) * self.std + self.mean, 0.0, None)
+        return root**2 * self.speed_scale
+
+
+def _blend(table: torch.Tensor, carefulness: torch.Tensor) -> torch.Tensor:
+    """(2, W) label table and (B,) carefulness -> (B, W): ``(1 - c) row 0 + c row 1``."""
+    c = carefulness.to(table.dtype)[:, None]
+    return (1.0 - c) * table[0] + c * table[1]
+
+
+class VelocityField(nn.Module):
+    """v(x, tau | c, L): (B, T) series, (B,) flow time, carefulness and length -> (B, T)."""
+
+    def __init__(self, config: FlowConfig) -> None:
+        super().__init__()
+        t, h = config.max_len, config.hidden
+        self.config = config
+        self.labels = nn.Parameter(torch.empty(2, config.label))
+        self.register_buffer(
+            "frequencies", torch.pi * torch.arange(1, config.time_frequencies + 1).float()
+        )
+        width = t + config.label + 2 * config.time_frequencies + 1 + t
+        self.inp = nn.Linear(width, h)
+        self.blocks = nn.ModuleList(nn.Linear(h, h) for _ in range(config.layers - 1))
+        self.out = nn.Linear(h, t)
+
+    def forward(
+        self, x: torch.Tensor, tau: torch.Tensor, carefulness: torch.Tensor, lengths: torch.Tensor
+    ) -> torch.Tensor:
+        t = self.config.max_len
+        angle = tau[:, None] * self.frequencies  # (B, F)
+        lengths = lengths.to(x.dtype)
+        phase = torch.arange(t, dtype=x.dtype)[None, :] / (lengths[:, None] - 1.0)  # (B, T)
+        phase = torch.where(phase <= 1.0, phase, -torch.ones_like(phase))
+        y = torch.cat(
+            [
+                x,
+                _blend(self.labels, carefulness),
+                torch.sin(angle),
+                torch.cos(angle),
+                torch.log(lengths)[:, None] - 3.5,  # ~0 for the median length
+                phase,
+            ],
+            dim=1,
+        )  # (B, width)
+        y = F.silu(self.inp(y))  # (B, H)
+        for block in self.blocks:
+            y = y + F.silu(block(y))  # residual: deeper fields train as easily as shallow
+        return self.out(y)  # (B, T)
+
+
+def init_weights(field: VelocityField, generator: torch.Generator) -> None:
+    """Xavier weights, zero biases, label table standard normal; the read-out starts at
+    zero so that the initial field is the zero velocity."""
+    for name, parameter in field.named_parameters():
+        with torch.no_grad():
+            if name == "labels":
+                parameter.normal_(0.0, 1.0, generator=generator)
+            elif name.startswith("out."):
+                parameter.zero_()
+            elif name.endswith("weight"):
+                nn.init.xavier_uniform_(parameter, generator=generator)
+            else:
+                parameter.zero_()
+
+
+def mask(lengths: torch.Tensor, max_len: int) -> torch.Tensor:
+    """(B,) lengths -> (B, T) float mask, 1 inside each movement."""
+    return (torch.arange(max_len)[None, :] < lengths[:, None]).to(torch.float32)
+
+
+def flow_matching_loss(
+    field: VelocityField,
+    x1: torch.Tensor,
+    lengths: torch.Tensor,
+    carefulness: torch.Tensor,
+    x0: torch.Tensor,
+    tau: torch.Tensor,
+) -> torch.Tensor:
+    """Conditional flow matching on the straight path x_tau = (1 - tau) x0 + tau x1: the
+    mean squared error between v(x_tau) and x1 - x0 over the movements' samples.
+    x1, x0 (B, T) data and noise, lengths and carefulness (B,), tau (B,) in [0, 1]."""
+    m = mask(lengths, field.config.max_len)  # (B, T)
+    x_tau = (1.0 - tau[:, None]) * x0 + tau[:, None] * x1
+    predicted = field(x_tau * m, tau, carefulness, lengths)
+    return (((predicted - (x1 - x0)) ** 2) * m).sum() / m.sum()
+
+
+@dataclass(frozen=True)
+class LengthModel:
+    """p(duration | style): a Gaussian kernel density of log durations [log s] per style.
+
+    Attributes:
+        log_durations: per style (``STYLES`` order), the training movements' log durations.
+    """
+
+    log_durations: tuple[tuple[float, ...], tuple[float, ...]]
+
+    @classmethod
+    def fit(cls, durations: dict[str, list[float]]) -> LengthModel:
+        """From durations [s] per style."""
+        return cls(tuple(tuple(float(np.log(d)) for d in durations[s]) for s in STYLES))
+
+    def quantile_table(self, points: int = 1025) -> tuple[np.ndarray, np.ndarray]:
+        """(2, P) log durations at the probabilities ``np.linspace(0, 1, P)`` of each style's
+        kernel density, and those probabilities (P,); the extreme quantiles are cut at
+        4 bandwidths beyond the data."""
+        table = []
+        levels = np.linspace(0.0, 1.0, points)
+        for values in self.log_durations:
+            data = np.asarray(values)
+            bandwidth = 1.06 * data.std() * data.size ** (-1 / 5)  # Silverman
+            grid = np.linspace(data.min() - 4 * bandwidth, data.max() + 4 * bandwidth, 4096)
+            cdf = torch.special.ndtr(
+                torch.from_numpy((grid[:, None] - data[None, :]) / bandwidth)
+            ).numpy().mean(1)
+            cdf = (cdf - cdf[0]) / (cdf[-1] - cdf[0])
+            table.append(np.interp(levels, cdf, grid))
+        return np.array(table), levels
+
+
+def draw_series(
+    field: VelocityField,
+    normalization: FlowNormalization,
+    quantiles: tuple[np.ndarray, np.ndarray],
+    carefulness: float,
+    n: int,
+    generator: torch.Generator,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` padded samples at one carefulness: lengths from the length model, series by
+    integrating the field from standard normal noise; every draw from ``generator``.
+
+    Returns:
+        speed: (n, T) [m/s], zero after each length; lengths: (n,) samples.
+    """
+    t_max, steps = field.config.max_len, field.config.ode_steps
+    table, levels = quantiles
+    u = torch.rand(n, generator=generator, dtype=torch.float64).numpy()  # (n,)
+    log_duration = (1.0 - carefulness) * np.interp(u, levels, table[0]) + carefulness * np.interp(
+        u, levels, table[1]
+    )
+    lengths = np.clip(
+        np.rint(np.exp(log_duration) / normalization.dt).astype(np.int64) + 1, MIN_SAMPLES, t_max
+    )
+    with torch.inference_mode():
+        x = torch.randn(n, t_max, generator=generator)  # (n, T)
+        length_tensor = torch.from_numpy(lengths)
+        m = mask(length_tensor, t_max)
+        c = torch.full((n,), float(carefulness))
+        for k in range(steps):
+            tau = torch.full((n,), k / steps)
+            half = x + 0.5 / steps * field(x * m, tau, c, length_tensor)
+            x = x + field(half * m, tau + 0.5 / steps, c, length_tensor) / steps
+    speed = normalization.decode(x.numpy()) * m.numpy()
+    return speed, lengths

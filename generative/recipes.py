@@ -1,0 +1,46 @@
+"""One entry point to train either model family with its shipped recipe.
+
+``FAMILIES`` names them: ``flow`` (the conditional flow-matching model, the default) and
+``cgan`` (the paper's LSTM autoencoder + conditional GAN). ``train_family`` takes the
+family's default configs, overridden by keyword (a field of either its model or its
+training config), so the CLI, the benchmarks and the seed-robustness runs train the same
+way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields, replace
+
+from generative.dataset import Dataset
+from generative.flow_model import FlowConfig
+from generative.flow_train import FlowTrainConfig, train_flow
+from generative.model import ModelConfig
+from generative.train import TrainConfig, train
+
+FAMILIES = ("flow", "cgan")
+_CONFIGS = {"flow": (FlowConfig, FlowTrainConfig), "cgan": (ModelConfig, TrainConfig)}
+
+
+def configs(family: str, **overrides) -> tuple[object, object]:
+    """The family's (model config, training config), defaults with ``overrides`` applied;
+    ``None`` values are ignored. An override that is a field of neither raises
+    ``TypeError`` naming it."""
+    if family not in _CONFIGS:
+        raise ValueError(f"unknown model family {family!r}, expected one of {', '.join(FAMILIES)}")
+    model_type, train_type = _CONFIGS[family]
+    overrides = {k: v for k, v in overrides.items() if v is not None}
+    model_fields = {f.name for f in fields(model_type)}
+    train_fields = {f.name for f in fields(train_type)}
+    unknown = sorted(set(overrides) - model_fields - train_fields)
+    if unknown:
+        raise TypeError(f"{family} has no setting {', '.join(unknown)}")
+    model = replace(model_type(), **{k: v for k, v in overrides.items() if k in model_fields})
+    training = replace(train_type(), **{k: v for k, v in overrides.items() if k in train_fields})
+    return model, training
+
+
+def train_family(family: str, dataset: Dataset, progress: bool = True, **overrides) -> dict:
+    """Train ``family`` on ``dataset`` and return its checkpoint dict."""
+    model, training = configs(family, **overrides)
+    trainer = train_flow if family == "flow" else train
+    return trainer(dataset, model, training, progress=progress)

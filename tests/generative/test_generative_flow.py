@@ -1,0 +1,135 @@
+"""The flow-matching model: a tiny training run, its checkpoint, sampling through ``Sampler``."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from generative import InvalidCheckpoint, InvalidDataset, Sampler
+from generative.checkpoint import load_checkpoint, save_checkpoint
+from generative.dataset import load_dataset
+from generative.flow_model import (
+    FlowConfig,
+    LengthModel,
+    VelocityField,
+    flow_matching_loss,
+    init_weights,
+)
+from generative.flow_train import FlowTrainConfig, train_flow
+from generative.splits import split_dataset
+
+TINY_MODEL = FlowConfig(hidden=32, layers=2, label=4, ode_steps=4)
+TINY_TRAINING = FlowTrainConfig(steps=300, batch_size=32, validate_every=100, seed=3)
+
+
+@pytest.fixture(scope="module")
+def tiny_dataset():
+    full = load_dataset()
+    careful = [m.movement_id for m in full if m.style == "careful"][:30]
+    hasty = [m.movement_id for m in full if m.style == "not_careful"][:30]
+    return full.subset(careful + hasty)
+
+
+@pytest.fixture(scope="module")
+def tiny_checkpoint(tiny_dataset):
+    return train_flow(tiny_dataset, TINY_MODEL, TINY_TRAINING, progress=False)
+
+
+def test_tiny_training_lowers_the_validation_loss_and_keeps_the_best(tiny_checkpoint):
+    losses = tiny_checkpoint["losses"]
+    assert losses["steps"] == [100, 200, 300]
+    assert losses["validation"][-1] < 0.9 * losses["validation"][0]
+    best = int(np.argmin(losses["validation"]))
+    assert losses["selected_step"] == losses["steps"][best]
+    assert all(np.isfinite(losses["train"]))
+
+
+def test_checkpoint_stores_the_three_way_split_and_the_length_model(tiny_checkpoint, tiny_dataset):
+    ck = tiny_checkpoint
+    data = ck["dataset"]
+    parts = [set(data[f"{p}_ids"]) for p in ("train", "validation", "test")]
+    assert set().union(*parts) == {m.movement_id for m in tiny_dataset}
+    assert sum(map(len, parts)) == len(tiny_dataset)
+    split = split_dataset(tiny_dataset, 0.2, 0.2, seed=0)
+    assert list(split.train) == data["train_ids"] and list(split.test) == data["test_ids"]
+    durations = np.exp(ck["length_model"]["careful"])
+    train_careful = [
+        m.duration for m in tiny_dataset.subset(data["train_ids"]) if m.style == "careful"
+    ]
+    np.testing.assert_allclose(sorted(durations), sorted(train_careful), rtol=1e-5)
+    longest = max(m.time.size for m in tiny_dataset.subset(data["train_ids"]))
+    assert ck["model_config"]["max_len"] == longest + TINY_TRAINING.pad_margin
+
+
+def test_training_is_seeded(tiny_dataset):
+    config = FlowTrainConfig(steps=20, batch_size=16, validate_every=10, seed=5)
+    a, b = (train_flow(tiny_dataset, TINY_MODEL, config, progress=False) for _ in range(2))
+    assert a["losses"] == b["losses"]
+    for key, value in a["state"]["field"].items():
+        assert torch.equal(value, b["state"]["field"][key]), key
+
+
+def test_sampler_loads_a_flow_checkpoint_and_samples_deterministically(tmp_path, tiny_checkpoint):
+    path = tmp_path / "flow.pt"
+    save_checkpoint(tiny_checkpoint, path)
+    sampler = Sampler.load(path)
+    assert sampler.family == "flow" and sampler.dt == pytest.approx(1 / 22)
+    first = sampler.sample("careful", 6, seed=11)
+    again = Sampler.load(path).sample("careful", 6, seed=11)
+    for a, b in zip(first, again, strict=True):
+        np.testing.assert_array_equal(a.speed, b.speed)
+    speed, lengths = sampler.sample_arrays(0.0, 50, seed=1)
+    assert speed.shape == (50, tiny_checkpoint["model_config"]["max_len"])
+    assert np.all(speed >= 0) and np.all(np.isfinite(speed))
+    for row, length in zip(speed, lengths, strict=True):
+        assert np.all(row[length:] == 0.0) and row[:length].max() > 0.0
+
+
+def test_carefulness_moves_the_duration_of_one_draw_monotonically(tmp_path, tiny_checkpoint):
+    path = tmp_path / "flow.pt"
+    save_checkpoint(tiny_checkpoint, path)
+    sampler = Sampler.load(path)
+    medians = [np.median(sampler.sample_arrays(c, 200, seed=2)[1]) for c in (0, 0.5, 1)]
+    assert medians[0] < medians[1] < medians[2]
+
+
+def test_length_model_quantiles_are_monotone_and_cover_the_data():
+    model = LengthModel.fit({"not_careful": [0.8, 1.0, 1.2], "careful": [1.3, 1.5, 2.0]})
+    table, levels = model.quantile_table()
+    assert np.all(np.diff(table, axis=1) >= 0)
+    assert np.exp(table[1, 0]) < 1.3 and np.exp(table[1, -1]) > 2.0
+    assert levels[0] == 0.0 and levels[-1] == 1.0
+
+
+def test_flow_matching_loss_ignores_the_padding():
+    config = FlowConfig(max_len=12, hidden=16, layers=2, label=2)
+    field = VelocityField(config)
+    init_weights(field, torch.Generator().manual_seed(0))
+    with torch.no_grad():
+        field.out.weight.normal_()
+    generator = torch.Generator().manual_seed(1)
+    x1, x0 = torch.randn(3, 12, generator=generator), torch.randn(3, 12, generator=generator)
+    lengths = torch.tensor([5, 8, 12])
+    c, tau = torch.tensor([0.0, 1.0, 0.5]), torch.tensor([0.1, 0.5, 0.9])
+    loss = flow_matching_loss(field, x1, lengths, c, x0, tau)
+    changed_x1, changed_x0 = x1.clone(), x0.clone()
+    changed_x1[0, 5:], changed_x0[1, 8:] = 99.0, -99.0
+    assert flow_matching_loss(field, changed_x1, lengths, c, changed_x0, tau) == loss
+
+
+def test_training_needs_both_styles_and_a_validation_split(tiny_dataset):
+    only = tiny_dataset.subset([m.movement_id for m in tiny_dataset if m.style == "careful"])
+    with pytest.raises(InvalidDataset, match="both styles"):
+        train_flow(only, TINY_MODEL, TINY_TRAINING, progress=False)
+    with pytest.raises(InvalidDataset, match="validation split is empty"):
+        train_flow(tiny_dataset, TINY_MODEL, FlowTrainConfig(validation_fraction=0.0))
+
+
+def test_a_flow_checkpoint_with_broken_weights_is_refused(tmp_path, tiny_checkpoint):
+    broken = {**tiny_checkpoint, "state": {"field": {"inp.weight": torch.zeros(1)}}}
+    path = tmp_path / "broken.pt"
+    save_checkpoint(broken, path)
+    assert load_checkpoint(path)["format"] == "gesto-flow/1"
+    with pytest.raises(InvalidCheckpoint, match="unusable weights"):
+        Sampler.load(path)
