@@ -2,9 +2,10 @@
 
     .venv/bin/python bench/generative_bench.py            # sampling and classifier
     .venv/bin/python bench/generative_bench.py --train    # also retrain the shipped model
+    .venv/bin/python bench/generative_bench.py --checkpoint generative/checkpoints/cgan.pt
 
-Targets (from the project's issue): 1000 profiles in under 0.5 s on the CPU; a classifier
-call well under 5 ms; training the shipped model under 10 minutes on this machine.
+Targets (from the project's issues): 1000 profiles in under 0.5 s on the CPU; a classifier
+call well under 5 ms; training the shipped model under 15 minutes on this machine.
 Figures are wall-clock medians over repeats; the machine may be shared, so a run prints
 its own thread count and load average.
 """
@@ -23,7 +24,7 @@ import numpy as np
 import torch
 
 from generative import CarefulnessClassifier, Sampler
-from generative.checkpoint import DEFAULT_CHECKPOINT, load_checkpoint
+from generative.checkpoint import DEFAULT_CHECKPOINT, FLOW_FORMAT, load_checkpoint
 
 
 def timed(function, repeats: int) -> list[float]:
@@ -47,6 +48,7 @@ def main() -> int:
     parser.add_argument("--train", action="store_true", help="retrain the shipped model, timed")
     parser.add_argument("--repeats", type=int, default=10)
     parser.add_argument("--threads", type=int, default=None, help="torch threads for sampling")
+    parser.add_argument("--checkpoint", type=Path, default=DEFAULT_CHECKPOINT)
     args = parser.parse_args()
     if args.threads:
         torch.set_num_threads(args.threads)
@@ -55,8 +57,8 @@ def main() -> int:
         f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), "
         f"{os.cpu_count()} CPU(s), load average {os.getloadavg()[0]:.2f}"
     )
-    line("Sampler.load() (shipped checkpoint)", timed(Sampler.load, 5))
-    sampler = Sampler.load()
+    line(f"Sampler.load({args.checkpoint.name})", timed(lambda: Sampler.load(args.checkpoint), 5))
+    sampler = Sampler.load(args.checkpoint)
     for n in (1, 20, 1000):
         line(
             f"sample('careful', n={n})",
@@ -79,27 +81,23 @@ def main() -> int:
             1e3,
         )
 
-    shipped = load_checkpoint(DEFAULT_CHECKPOINT)
-    config = shipped["train_config"]
+    shipped = load_checkpoint(args.checkpoint)
+    family = "flow" if shipped["format"] == FLOW_FORMAT else "cgan"
     print(
-        f"shipped checkpoint: trained in {shipped['train_seconds']:.1f} s "
-        f"({config['ae_epochs']} autoencoder + {config['gan_epochs']} GAN epochs, "
-        f"{config['threads']} thread(s))"
+        f"{args.checkpoint.name} ({family}): trained in {shipped['train_seconds']:.1f} s "
+        f"with {shipped['train_config']['threads']} thread(s)"
     )
     if args.train:
-        from dataclasses import fields
-
         from generative.dataset import load_dataset
-        from generative.model import ModelConfig
-        from generative.train import TrainConfig, train
+        from generative.recipes import train_family
 
-        model = {k: v for k, v in shipped["model_config"].items() if k != "max_len"}
-        known = {f.name for f in fields(TrainConfig)}
         settings = {
-            k: tuple(v) if isinstance(v, list) else v for k, v in config.items() if k in known
+            k: tuple(v) if isinstance(v, list) else v
+            for k, v in {**shipped["model_config"], **shipped["train_config"]}.items()
+            if k != "max_len"
         }
         start = time.perf_counter()
-        checkpoint = train(load_dataset(), ModelConfig(**model), TrainConfig(**settings))
+        checkpoint = train_family(family, load_dataset(), **settings)
         elapsed = time.perf_counter() - start
         with tempfile.TemporaryDirectory() as folder:
             torch.save(checkpoint, Path(folder) / "retrained.pt")

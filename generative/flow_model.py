@@ -50,6 +50,7 @@ class FlowConfig:
     label: int = 16
     time_frequencies: int = 8
     ode_steps: int = 4
+    dropout: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -92,6 +93,7 @@ class VelocityField(nn.Module):
         width = t + config.label + 2 * config.time_frequencies + 1 + t
         self.inp = nn.Linear(width, h)
         self.blocks = nn.ModuleList(nn.Linear(h, h) for _ in range(config.layers - 1))
+        self.dropout = nn.Dropout(config.dropout)
         self.out = nn.Linear(h, t)
 
     def forward(
@@ -115,7 +117,8 @@ class VelocityField(nn.Module):
         )  # (B, width)
         y = F.silu(self.inp(y))  # (B, H)
         for block in self.blocks:
-            y = y + F.silu(block(y))  # residual: deeper fields train as easily as shallow
+            # Residual: deeper fields train as easily as shallow ones.
+            y = y + self.dropout(F.silu(block(y)))
         return self.out(y)  # (B, T)
 
 

@@ -2,12 +2,15 @@
 
 One phase: minibatches of training movements, a fresh noise series and flow time per
 movement, the masked flow-matching loss, Adam with a linearly decaying learning rate, and
-an exponential moving average of the weights (the field that is sampled). Every
-``validate_every`` steps the averaged field's flow-matching loss on the *validation*
-movements, with noise and flow times fixed once, decides which snapshot is kept: the
-validation split chooses, the test split is never seen. Every random draw comes from a
-generator seeded by ``FlowTrainConfig.seed``; one torch thread makes a run bit for bit
-repeatable on one machine.
+an exponential moving average of the weights (the field that is sampled, and the one kept
+at the end of the schedule). Every ``validate_every`` steps the averaged field's
+flow-matching loss on the *validation* movements, with noise and flow times fixed once,
+is recorded. It is a diagnostic, not a stopping rule: it is lowest about a third of the
+way through, while the samples' texture (roughness, jerk, peak counts) keeps improving
+until the end; the recipe (steps, sizes, ODE steps) was chosen by the judges of
+``generative.evaluate`` on the validation split, and the test split is never seen. Every
+random draw comes from a generator seeded by ``FlowTrainConfig.seed``; one torch thread
+makes a run bit for bit repeatable on one machine.
 
 The checkpoint (format ``gesto-flow/1``) stores the configs, the normalization, the length
 model, the dataset's hash and split, the losses, the carefulness classifier and the
@@ -17,7 +20,6 @@ weights, and is written atomically by ``generative.checkpoint.save_checkpoint``.
 from __future__ import annotations
 
 import copy
-import math
 import platform
 import time
 from dataclasses import asdict, dataclass, field, replace
@@ -70,7 +72,6 @@ class FlowLosses:
     steps: list[int] = field(default_factory=list)
     train: list[float] = field(default_factory=list)
     validation: list[float] = field(default_factory=list)
-    selected_step: int | None = None
 
 
 def _tensors(speeds: list[np.ndarray], normalization: FlowNormalization):
@@ -155,7 +156,7 @@ def _train(
     generator = torch.Generator().manual_seed(train_config.seed)
     field_ = VelocityField(config)
     init_weights(field_, generator)
-    average = copy.deepcopy(field_).requires_grad_(False)
+    average = copy.deepcopy(field_).requires_grad_(False).eval()
     # Fixed noise and flow times for the validation loss, so snapshots compare like with like.
     fixed = [
         (torch.randn(xv.shape, generator=generator), torch.rand(len(xv), generator=generator))
@@ -168,7 +169,6 @@ def _train(
         lambda step: 1.0 - (1.0 - train_config.final_lr_fraction) * min(step, span) / span,
     )
     losses = FlowLosses()
-    best_state, best = None, math.inf
     running = 0.0
     bar = tqdm(range(train_config.steps), desc="flow", disable=not progress, unit="step")
     for step in bar:
@@ -200,12 +200,7 @@ def _train(
             losses.train.append(running / count)
             losses.validation.append(value)
             running = 0.0
-            if value < best:
-                best, best_state = value, copy.deepcopy(average.state_dict())
-                losses.selected_step = done
             bar.set_postfix(train=f"{losses.train[-1]:.4f}", validation=f"{value:.4f}")
-    if best_state is not None:
-        average.load_state_dict(best_state)
     durations: dict[str, list[float]] = {style: [] for style in STYLES}
     for speed, style in zip(speeds, styles, strict=True):
         durations[style].append((len(speed) - 1) * dataset.dt)

@@ -87,20 +87,35 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     evaluate = subparsers.add_parser(
         "evaluate",
-        help="evaluate a checkpoint: report.json and PNG figures",
-        description="Compare synthetic with real movements (style fidelity, discriminative "
-        "score, TSTR, novelty, KS) and draw the figures.",
+        help="evaluate a checkpoint and the baselines on held-out movements",
+        description="Held-out evaluation (generative.evaluate): judges fitted on the real "
+        "train movements and one synthetic draw, scored on the real movements of --split "
+        "and a second draw; the model beside the replay, minimum-jerk and synthesizer "
+        "baselines. Writes report.json, report.md, timing.json and PNG figures.",
     )
-    evaluate.add_argument("--out", required=True, type=Path, help="folder for report.json and PNGs")
+    evaluate.add_argument("--out", required=True, type=Path, help="folder for the report")
     evaluate.add_argument("--checkpoint", type=Path, default=None, help="default: the shipped one")
     evaluate.add_argument("--data", type=Path, default=None, help="default: the shipped dataset")
-    evaluate.add_argument("--seed", type=int, default=0)
     evaluate.add_argument(
-        "--discriminator-iterations",
-        type=int,
-        default=1500,
-        help="training iterations of the post-hoc GRU of the discriminative score (default 1500)",
+        "--split",
+        choices=("validation", "test"),
+        default="test",
+        help="held-out movements to score on: validation to choose models, test to report "
+        "(default test)",
     )
+    evaluate.add_argument("--seed", type=int, default=0, help="seed of the synthetic draws")
+    evaluate.add_argument(
+        "--judge-seeds", type=int, default=3, help="fits of each judge, seeds 0..N-1 (default 3)"
+    )
+    evaluate.add_argument(
+        "--jobs", type=int, default=1, help="worker processes for the judges (same results)"
+    )
+    evaluate.add_argument(
+        "--quick",
+        action="store_true",
+        help="one judge seed, small short-trained judges: a smoke test, not a measurement",
+    )
+    evaluate.add_argument("--quiet", action="store_true", help="no progress bar")
     evaluate.set_defaults(func=_evaluate)
 
 
@@ -144,9 +159,7 @@ def _train(args: argparse.Namespace) -> int:
     save_checkpoint(checkpoint, args.out)
     losses = checkpoint["losses"]
     if args.model == "flow":
-        fit = (
-            f"validation loss {min(losses['validation']):.4f} at step {losses['selected_step']}"
-        )
+        fit = f"validation loss {losses['validation'][-1]:.4f} after {losses['steps'][-1]} steps"
     else:
         fit = f"autoencoder loss {losses['autoencoder'][-1]:.5f}"
     print(
@@ -194,14 +207,29 @@ def _sample(args: argparse.Namespace) -> int:
 
 
 def _evaluate(args: argparse.Namespace) -> int:
-    from generative.evaluate import write_report
+    import time
 
-    report = write_report(
-        args.out, args.checkpoint, args.data, args.seed, args.discriminator_iterations
+    from generative import evaluate
+    from generative.judges import JudgeConfig
+
+    started = time.perf_counter()
+    seeds = range(1 if args.quick else args.judge_seeds)
+    report = evaluate.write_report(
+        args.out,
+        args.checkpoint,
+        args.data,
+        split=args.split,
+        seed=args.seed,
+        judge_seeds=tuple(seeds),
+        config=JudgeConfig.quick() if args.quick else None,
+        sweep_samples=100 if args.quick else 500,
+        jobs=args.jobs,
+        progress=not args.quiet,
     )
-    values, met = report["values"], report["targets_met"]
-    for key, value in values.items():
-        verdict = "ok" if met[key] else "NOT MET"
-        print(f"{key:>22}: {value:.3f}  target {report['targets'][key]}  {verdict}")
-    print(f"wrote {args.out / 'report.json'} and {len(report['figures'])} figures")
+    print(evaluate.markdown_table(report))
+    for warning in report["warnings"]:
+        print(f"warning: {warning}")
+    files = ", ".join(["report.json", "report.md", "timing.json", *report["figures"]])
+    print(f"wrote {args.out}: {files}")
+    print(f"evaluated in {time.perf_counter() - started:.1f} s")
     return 0
