@@ -176,3 +176,33 @@ def losses(history: dict[str, list[float]], path: Path) -> Path:
     for ax in axes:
         ax.set_xlabel("epoch")
     return _save(fig, path)
+
+
+def judges(report: dict, path: Path) -> Path:
+    """Discriminative score (mean and std over judge seeds) of each judge, per generator
+    of an evaluation report: 0 the judge cannot tell real from synthetic, 0.5 it always can."""
+    plt = _pyplot()
+    names = list(report["generators"])
+    judge_names = [
+        k
+        for k in report["generators"][names[0]]["discriminative"]
+        if k not in ("worst", "worst_judge")
+    ]
+    fig, ax = plt.subplots(figsize=(1.6 * len(names) + 3, 3.8))
+    width = 0.8 / len(judge_names)
+    for k, judge in enumerate(judge_names):
+        blocks = [report["generators"][n]["discriminative"][judge] for n in names]
+        ax.bar(
+            np.arange(len(names)) + (k - (len(judge_names) - 1) / 2) * width,
+            [b["mean"] for b in blocks],
+            width,
+            yerr=[b["std"] for b in blocks],
+            capsize=3,
+            label=judge,
+        )
+    ax.set_xticks(np.arange(len(names)), names)
+    ax.set_ylim(0, 0.52)
+    ax.set_ylabel("|accuracy - 0.5|")
+    ax.set_title(f"discriminative score on the {report['protocol']['split']} split")
+    ax.legend()
+    return _save(fig, path)

@@ -58,6 +58,7 @@ class FlowTrainConfig:
     lr: float = 1e-3
     final_lr_fraction: float = 0.1
     ema_decay: float = 0.995
+    late_time_power: float = 3.0
     validate_every: int = 250
     validation_draws: int = 8
     pad_margin: int = 4
@@ -174,7 +175,9 @@ def _train(
     for step in bar:
         index = torch.randint(len(x), (train_config.batch_size,), generator=generator)
         noise = torch.randn(len(index), config.max_len, generator=generator)
-        tau = torch.rand(len(index), generator=generator)
+        # Flow times drawn with density proportional to tau ** (power - 1): more of the
+        # training near tau = 1, where the sample-to-sample texture is decided.
+        tau = torch.rand(len(index), generator=generator) ** (1.0 / train_config.late_time_power)
         loss = flow_matching_loss(field_, x[index], lengths[index], c[index], noise, tau)
         optimizer.zero_grad()
         loss.backward()

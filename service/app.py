@@ -18,8 +18,9 @@ from service.security import require_api_key
 from service.settings import Settings, get_settings
 
 DESCRIPTION = """
-Human-like, style-conditioned robot arm movements. A conditional GAN trained on human
-object-transport movements samples an end-effector speed profile (careful or not); the
+Human-like, style-conditioned robot arm movements. A generative model trained on human
+object-transport movements (conditional flow matching by default; the paper's LSTM
+autoencoder + GAN on request) samples an end-effector speed profile (careful or not); the
 planner retimes it along a straight path within the robot's joint limits; MuJoCo predicts
 how well the robot follows it. Errors are RFC 9457 problem details.
 """

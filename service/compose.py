@@ -59,7 +59,7 @@ class Outcome:
 
 
 def request_profile(resources: Resources, request: TrajectoryRequest):
-    """The desired profile: sampled from the GAN, or the user's own (its style classified)."""
+    """The desired profile: sampled from the model, or the user's own (its style classified)."""
     if request.profile is not None:
         speed = np.asarray(request.profile.speed, dtype=float)
         limit = resources.settings.max_profile_samples

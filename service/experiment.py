@@ -167,8 +167,8 @@ def summary(rows: list[dict], seconds: float, repetitions: int, seed: int) -> st
         "# gesto: the paper's robot assessment in simulation",
         "",
         f"{len(rows)} executions ({repetitions} repetitions each), seed {seed}, "
-        f"{seconds:.0f} s. Profiles ProfileC1..3 and ProfileNC1..3 from the shipped GAN; "
-        "retiming mode `closest`; MuJoCo with each robot's controller model. Peak ratio is "
+        f"{seconds:.0f} s. Profiles ProfileC1..3 and ProfileNC1..3 from the shipped generative "
+        "model; retiming mode `closest`; MuJoCo with each robot's controller model. Peak ratio is "
         "executed over desired peak speed; Pearson is planned against executed speed (the "
         "paper's measure).",
         "",

@@ -1,4 +1,4 @@
-"""What the service loads once at start-up: the GAN sampler, the classifier and the robots."""
+"""What the service loads once at start-up: the profile sampler, the classifier and the robots."""
 
 from __future__ import annotations
 

@@ -18,7 +18,8 @@ class Settings(BaseSettings):
     host: str = Field("127.0.0.1", description="interface to listen on")
     port: int = Field(8000, ge=1, le=65535)
     workers: int = Field(1, ge=1, le=64, description="uvicorn worker processes")
-    model_path: Path | None = Field(None, description="GAN checkpoint; the shipped one if unset")
+    model_path: Path | None = Field(
+        None, description="profile model (flow or cgan); the shipped flow model if unset")
     classifier_path: Path | None = Field(
         None, description="checkpoint holding the carefulness classifier; model_path if unset")
     max_batch: int = Field(50, ge=1, le=1000, description="items in one batch request")

@@ -1,4 +1,4 @@
-"""POST /v1/profiles: speed profiles sampled from the GAN."""
+"""POST /v1/profiles: speed profiles sampled from the generative model."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""The gesto dataset / train / sample / evaluate commands, through ``service.cli.main``."""
+"""The gesto dataset / train / sample commands, through ``service.cli.main`` (``gesto
+evaluate``: tests/generative/test_generative_evaluate.py)."""
 
 from __future__ import annotations
 
@@ -62,7 +63,7 @@ def test_sample_errors_exit_2_with_a_message(argv, text, capsys):
     assert err.startswith("gesto sample: ") and text in err
 
 
-def test_train_then_sample_then_evaluate(tmp_path, tiny_data, capsys):
+def test_train_then_sample(tmp_path, tiny_data, capsys):
     checkpoint = tmp_path / "tiny.pt"
     argv = [
         "train",
@@ -88,33 +89,6 @@ def test_train_then_sample_then_evaluate(tmp_path, tiny_data, capsys):
         main(["sample", "--style", "not_careful", "--checkpoint", str(checkpoint), "--json"]) == 0
     )
     assert len(json.loads(capsys.readouterr().out)["profiles"]) == 1
-
-    out_dir = tmp_path / "report"
-    argv = [
-        "evaluate",
-        "--out",
-        str(out_dir),
-        "--checkpoint",
-        str(checkpoint),
-        "--data",
-        str(tiny_data),
-        "--discriminator-iterations",
-        "20",
-    ]
-    assert main(argv) == 0
-    assert "style_fidelity" in capsys.readouterr().out
-    report = json.loads((out_dir / "report.json").read_text())
-    assert set(report["values"]) == {
-        "style_fidelity",
-        "discriminative_score",
-        "tstr_gap",
-        "novelty_ratio",
-        "ks_max",
-    }
-    assert set(report["ks"]) == {"careful", "not_careful"} and report["warnings"] == []
-    for name in report["figures"]:
-        assert (out_dir / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert {"profiles.png", "pca.png", "distributions.png"} <= set(report["figures"])
 
 
 def test_train_rejects_a_broken_dataset(tmp_path, capsys):

@@ -132,3 +132,4 @@ def test_a_flow_checkpoint_with_broken_weights_is_refused(tmp_path, tiny_checkpo
     assert load_checkpoint(path)["format"] == "gesto-flow/1"
     with pytest.raises(InvalidCheckpoint, match="unusable weights"):
         Sampler.load(path)
+

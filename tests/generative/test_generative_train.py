@@ -47,7 +47,7 @@ def test_checkpoint_holds_what_sampling_and_reproduction_need(tiny_checkpoint, t
     ck = tiny_checkpoint
     assert ck["dataset"]["sha256"] == tiny_dataset.sha256
     parts = [ck["dataset"][f"{part}_ids"] for part in ("train", "validation", "test")]
-    assert sorted(sum(parts, [])) == sorted(m.movement_id for m in tiny_dataset)
+    assert sorted(i for part in parts for i in part) == sorted(m.movement_id for m in tiny_dataset)
     assert all(not set(a) & set(b) for a in parts for b in parts if a is not b)
     assert ck["normalization"]["dt"] == pytest.approx(1 / 22)
     longest = max(len(m.resampled(1 / 22)) for m in tiny_dataset.subset(ck["dataset"]["train_ids"]))

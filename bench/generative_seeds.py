@@ -1,0 +1,113 @@
+"""Is the training recipe robust? Train it with several seeds and evaluate every run.
+
+    .venv/bin/python bench/generative_seeds.py                       # flow, seeds 0-4, test split
+    .venv/bin/python bench/generative_seeds.py --split validation    # for choosing a recipe
+    .venv/bin/python bench/generative_seeds.py --model cgan --seeds 0 1
+
+Each seed is trained with the family's default recipe (``generative.recipes``), the shipped
+checkpoint standing in for its own seed when its settings are the defaults. All runs and
+the baselines are evaluated together by ``generative.evaluate.evaluate`` (same real
+movements, same judges), and the table is written to ``OUT/seeds.md`` and ``OUT/seeds.json``
+with the training time of each run. The issue's target: every evaluation target met by at
+least 4 of 5 seeds. Checkpoints go to ``--keep`` if given, else a temporary folder; one
+already there with the same recipe and seed is reused.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+from generative.baselines import baselines
+from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint, save_checkpoint
+from generative.dataset import load_dataset
+from generative.evaluate import evaluate, markdown_table
+from generative.recipes import configs, train_family
+from generative.sample import Sampler
+from generative.splits import Split
+
+
+def _is_default_recipe(checkpoint: dict, family: str) -> bool:
+    model, training = configs(family, seed=checkpoint["train_config"]["seed"])
+    stored = {**checkpoint["model_config"], **checkpoint["train_config"]}
+    wanted = {**asdict(model), **asdict(training)}
+    wanted.pop("max_len")
+    stored.pop("max_len")
+    return {k: (tuple(v) if isinstance(v, list) else v) for k, v in stored.items()} == wanted
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--model", choices=("flow", "cgan"), default="flow")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    parser.add_argument("--split", choices=("validation", "test"), default="test")
+    parser.add_argument("--out", type=Path, default=Path("results/generative/seeds"))
+    parser.add_argument("--keep", type=Path, default=None, help="folder for the checkpoints")
+    parser.add_argument("--jobs", type=int, default=2, help="processes for the judges")
+    args = parser.parse_args()
+
+    dataset = load_dataset()
+    keep = args.keep or Path(tempfile.mkdtemp(prefix="gesto-seeds-"))
+    keep.mkdir(parents=True, exist_ok=True)
+    shipped = load_checkpoint(SHIPPED_CHECKPOINTS[args.model])
+    generators, seconds, split = {}, {}, None
+    for seed in args.seeds:
+        name = f"{args.model} seed {seed}"
+        path = keep / f"{args.model}_seed{seed}.pt"
+        if shipped["train_config"]["seed"] == seed and _is_default_recipe(shipped, args.model):
+            checkpoint, path = shipped, SHIPPED_CHECKPOINTS[args.model]
+            print(f"{name}: the shipped checkpoint", flush=True)
+        elif path.exists() and _is_default_recipe(checkpoint := load_checkpoint(path), args.model):
+            print(f"{name}: {path}, trained before with the same recipe", flush=True)
+        else:
+            start = time.perf_counter()
+            checkpoint = train_family(args.model, dataset, progress=False, seed=seed)
+            save_checkpoint(checkpoint, path)
+            print(f"{name}: trained in {time.perf_counter() - start:.0f} s -> {path}", flush=True)
+        seconds[name] = round(float(checkpoint["train_seconds"]), 1)
+        this = Split.from_info(checkpoint["dataset"])
+        if split is not None and this != split:
+            raise SystemExit(f"{name} was trained on another split than the first run")
+        split = this
+        generators[name] = Sampler.load(path)
+    dt = next(iter(generators.values())).dt
+    generators.update(baselines(dataset, split.train, dt))
+    start = time.perf_counter()
+    report = evaluate(
+        generators,
+        dataset,
+        {part: split.ids(part) for part in ("train", "validation", "test")},
+        split=args.split,
+        jobs=args.jobs,
+    )
+    report["train_seconds"] = seconds
+    elapsed = time.perf_counter() - start
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "seeds.json").write_text(json.dumps(report, indent=2) + "\n")
+    met = {
+        name: report["generators"][name]["all_targets_met"]
+        for name in generators
+        if name.startswith(args.model)
+    }
+    lines = [
+        f"# {args.model}: {len(met)} training seeds on the {args.split} split",
+        "",
+        f"All targets met by {sum(met.values())} of {len(met)} seeds "
+        f"({', '.join(f'{k}: {v}' for k, v in met.items())}).",
+        f"Training seconds: {', '.join(f'{k}: {v}' for k, v in seconds.items())}.",
+        f"Evaluation: {elapsed:.0f} s.",
+        "",
+        markdown_table(report),
+    ]
+    (args.out / "seeds.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
