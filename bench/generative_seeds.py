@@ -5,12 +5,13 @@
     .venv/bin/python bench/generative_seeds.py --model cgan --seeds 0 1
 
 Each seed is trained with the family's default recipe (``generative.recipes``), the shipped
-checkpoint standing in for its own seed when its settings are the defaults. All runs and
-the baselines are evaluated together by ``generative.evaluate.evaluate`` (same real
-movements, same judges), and the table is written to ``OUT/seeds.md`` and ``OUT/seeds.json``
-with the training time of each run. The issue's target: every evaluation target met by at
-least 4 of 5 seeds. Checkpoints go to ``--keep`` if given, else a temporary folder; one
-already there with the same recipe and seed is reused.
+checkpoint standing in for its own seed when its settings are the defaults. All runs are
+evaluated together by ``generative.evaluate.evaluate`` (same real movements, same judges;
+the baselines are in ``gesto evaluate``'s report, not repeated here), and the table is
+written to ``OUT/seeds.md`` and ``OUT/seeds.json`` with the training time of each run.
+The issue's target: every evaluation target met by at least 4 of 5 seeds. Checkpoints go
+to ``--keep`` if given, else a temporary folder; one already there with the same recipe
+and seed is reused.
 """
 
 from __future__ import annotations
@@ -23,7 +24,6 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from generative.baselines import baselines
 from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint, save_checkpoint
 from generative.dataset import load_dataset
 from generative.evaluate import evaluate, markdown_table
@@ -75,8 +75,6 @@ def main() -> int:
             raise SystemExit(f"{name} was trained on another split than the first run")
         split = this
         generators[name] = Sampler.load(path)
-    dt = next(iter(generators.values())).dt
-    generators.update(baselines(dataset, split.train, dt))
     start = time.perf_counter()
     report = evaluate(
         generators,

@@ -95,6 +95,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     evaluate.add_argument("--out", required=True, type=Path, help="folder for the report")
     evaluate.add_argument("--checkpoint", type=Path, default=None, help="default: the shipped one")
+    evaluate.add_argument(
+        "--compare",
+        type=Path,
+        action="append",
+        default=[],
+        metavar="CKPT",
+        help="another checkpoint to evaluate beside it, on the same split (repeatable); "
+        "e.g. generative/checkpoints/cgan.pt",
+    )
     evaluate.add_argument("--data", type=Path, default=None, help="default: the shipped dataset")
     evaluate.add_argument(
         "--split",
@@ -211,13 +220,22 @@ def _evaluate(args: argparse.Namespace) -> int:
 
     from generative import evaluate
     from generative.judges import JudgeConfig
+    from generative.sample import Sampler
 
     started = time.perf_counter()
     seeds = range(1 if args.quick else args.judge_seeds)
+    generators = None
+    if args.compare:
+        generators = {}
+        for path in [args.checkpoint, *args.compare]:
+            sampler = Sampler.load(path)
+            name = sampler.family if sampler.family not in generators else str(path)
+            generators[name] = sampler
     report = evaluate.write_report(
         args.out,
         args.checkpoint,
         args.data,
+        generators=generators,
         split=args.split,
         seed=args.seed,
         judge_seeds=tuple(seeds),

@@ -136,11 +136,9 @@ def test_draws_that_do_not_end_at_rest_are_drawn_again(sampler):
     # the same generator, so every returned profile is at rest at both ends.
     import torch
 
-    from generative.sample import REST_LIMIT, _draw, at_rest
+    from generative.sample import REST_LIMIT, at_rest
 
-    first, first_lengths = _draw(
-        sampler._nets, sampler._normalization, 1.0, 3000, torch.Generator().manual_seed(5)
-    )
+    first, first_lengths = sampler._draw(1.0, 3000, torch.Generator().manual_seed(5))
     speed, lengths = sampler.sample_arrays(1.0, 3000, seed=5)
     kept = at_rest(first, first_lengths)
     assert 0 < int((~kept).sum()) < 0.05 * len(kept)
