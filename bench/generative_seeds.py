@@ -49,6 +49,9 @@ def main() -> int:
     parser.add_argument("--out", type=Path, default=Path("results/generative/seeds"))
     parser.add_argument("--keep", type=Path, default=None, help="folder for the checkpoints")
     parser.add_argument("--jobs", type=int, default=2, help="processes for the judges")
+    parser.add_argument(
+        "--judge-seeds", type=int, default=3, help="fits of each judge, seeds 0..N-1 (default 3)"
+    )
     args = parser.parse_args()
 
     dataset = load_dataset()
@@ -81,6 +84,7 @@ def main() -> int:
         dataset,
         {part: split.ids(part) for part in ("train", "validation", "test")},
         split=args.split,
+        judge_seeds=tuple(range(args.judge_seeds)),
         jobs=args.jobs,
     )
     report["train_seconds"] = seconds

@@ -41,7 +41,7 @@ from generative.flow_model import (
     init_weights,
 )
 from generative.profile import STYLES
-from generative.splits import split_dataset
+from generative.splits import check_trainable, split_dataset
 
 
 @dataclass(frozen=True)
@@ -88,16 +88,6 @@ def _carefulness(styles: list[str]) -> torch.Tensor:
     return torch.tensor([float(STYLES.index(style)) for style in styles])
 
 
-def _check(dataset: Dataset) -> None:
-    if len(dataset) < 4:
-        raise InvalidDataset(f"{dataset.path}: {len(dataset)} movements, at least 4 needed")
-    styles = {m.style for m in dataset}
-    if styles != set(STYLES):
-        raise InvalidDataset(
-            f"{dataset.path}: needs movements of both styles, has {sorted(styles)}"
-        )
-
-
 def train_flow(
     dataset: Dataset,
     model_config: FlowConfig | None = None,
@@ -110,7 +100,7 @@ def train_flow(
     ``train_config.pad_margin`` samples. ``progress`` shows a tqdm bar on stderr.
     """
     train_config = train_config or FlowTrainConfig()
-    _check(dataset)
+    check_trainable(dataset)
     started = time.perf_counter()
     threads = torch.get_num_threads()
     torch.set_num_threads(max(1, train_config.threads))

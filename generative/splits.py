@@ -48,6 +48,17 @@ class Split:
         return cls(*(tuple(info[f"{part}_ids"]) for part in PARTS))
 
 
+def check_trainable(dataset: Dataset) -> None:
+    """``InvalidDataset`` unless the dataset has at least 4 movements and both styles."""
+    if len(dataset) < 4:
+        raise InvalidDataset(f"{dataset.path}: {len(dataset)} movements, at least 4 needed")
+    styles = {m.style for m in dataset}
+    if styles != set(STYLES):
+        raise InvalidDataset(
+            f"{dataset.path}: needs movements of both styles, has {sorted(styles)}"
+        )
+
+
 def split_dataset(
     dataset: Dataset, validation_fraction: float = 0.2, test_fraction: float = 0.2, seed: int = 0
 ) -> Split:

@@ -36,7 +36,6 @@ from tqdm import tqdm
 from generative.checkpoint import CHECKPOINT_FORMAT, Normalization
 from generative.classifier import CarefulnessClassifier, fit_classifier
 from generative.dataset import Dataset
-from generative.errors import InvalidDataset
 from generative.features import summary
 from generative.model import (
     Decoder,
@@ -53,7 +52,7 @@ from generative.model import (
 )
 from generative.profile import STYLES
 from generative.sample import generate
-from generative.splits import split_dataset
+from generative.splits import check_trainable, split_dataset
 
 
 @dataclass(frozen=True)
@@ -282,13 +281,7 @@ def train(
     ``train_config.pad_margin`` samples. ``progress`` shows tqdm bars on stderr.
     """
     train_config = train_config or TrainConfig()
-    if len(dataset) < 4:
-        raise InvalidDataset(f"{dataset.path}: {len(dataset)} movements, at least 4 needed")
-    styles = {m.style for m in dataset}
-    if styles != set(STYLES):
-        raise InvalidDataset(
-            f"{dataset.path}: needs movements of both styles, has {sorted(styles)}"
-        )
+    check_trainable(dataset)
     started = time.perf_counter()
     torch.set_num_threads(max(1, train_config.threads))
     split = split_dataset(
