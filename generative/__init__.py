@@ -1,4 +1,5 @@
-"""Human-like speed profiles: dataset, LSTM autoencoder + conditional GAN, sampling.
+"""Human-like speed profiles: dataset, two model families (conditional flow matching, the
+default; the paper's LSTM autoencoder + conditional GAN), sampling, evaluation.
 
 Public API::
 

@@ -5,10 +5,10 @@ movement, the masked flow-matching loss, Adam with a linearly decaying learning 
 an exponential moving average of the weights (the field that is sampled, and the one kept
 at the end of the schedule). Every ``validate_every`` steps the averaged field's
 flow-matching loss on the *validation* movements, with noise and flow times fixed once,
-is recorded. It is a diagnostic, not a stopping rule: it is lowest about a third of the
-way through, while the samples' texture (roughness, jerk, peak counts) keeps improving
-until the end; the recipe (steps, sizes, ODE steps) was chosen by the judges of
-``generative.evaluate`` on the validation split, and the test split is never seen. Every
+is recorded. It is a diagnostic, not a stopping rule: it is lowest around steps 2000 to
+3500 of 6000, while the samples' texture (roughness, jerk, peak counts) keeps improving
+until the end; the recipe (steps, sizes, ODE steps, flow-time density) was chosen with
+quick judges on the validation split (README, "Models"), and the test split is never seen. Every
 random draw comes from a generator seeded by ``FlowTrainConfig.seed``; one torch thread
 makes a run bit for bit repeatable on one machine.
 
