@@ -26,10 +26,9 @@ from pathlib import Path
 
 from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint, save_checkpoint
 from generative.dataset import load_dataset
-from generative.evaluate import evaluate, markdown_table
+from generative.evaluate import evaluate, markdown_table, split_ids_from_info
 from generative.recipes import configs, train_family
 from generative.sample import Sampler
-from generative.splits import Split
 
 
 def _is_default_recipe(checkpoint: dict, family: str) -> bool:
@@ -58,7 +57,7 @@ def main() -> int:
     keep = args.keep or Path(tempfile.mkdtemp(prefix="gesto-seeds-"))
     keep.mkdir(parents=True, exist_ok=True)
     shipped = load_checkpoint(SHIPPED_CHECKPOINTS[args.model])
-    generators, seconds, split = {}, {}, None
+    generators, seconds, ids = {}, {}, None
     for seed in args.seeds:
         name = f"{args.model} seed {seed}"
         path = keep / f"{args.model}_seed{seed}.pt"
@@ -73,16 +72,16 @@ def main() -> int:
             save_checkpoint(checkpoint, path)
             print(f"{name}: trained in {time.perf_counter() - start:.0f} s -> {path}", flush=True)
         seconds[name] = round(float(checkpoint["train_seconds"]), 1)
-        this = Split.from_info(checkpoint["dataset"])
-        if split is not None and this != split:
+        this = split_ids_from_info(checkpoint)
+        if ids is not None and this != ids:
             raise SystemExit(f"{name} was trained on another split than the first run")
-        split = this
-        generators[name] = Sampler.load(path)
+        ids = this
+        generators[name] = Sampler(checkpoint, path)
     start = time.perf_counter()
     report = evaluate(
         generators,
         dataset,
-        {part: split.ids(part) for part in ("train", "validation", "test")},
+        ids,
         split=args.split,
         judge_seeds=tuple(range(args.judge_seeds)),
         jobs=args.jobs,

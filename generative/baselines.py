@@ -25,6 +25,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from generative.dataset import Dataset
+from generative.judges import pad
 from generative.profile import STYLES
 
 DEFAULT_SYNTHESIZER_SEED = 12345
@@ -41,11 +42,7 @@ def style_of(carefulness: float) -> str:
 
 def padded(series: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """Series of different lengths as ``(speed (n, T), lengths (n,))``, T the longest."""
-    lengths = np.array([len(s) for s in series], dtype=int)
-    speed = np.zeros((len(series), int(lengths.max(initial=1))))
-    for row, s in zip(speed, series, strict=True):
-        row[: len(s)] = s
-    return speed, lengths
+    return pad(series), np.array([len(s) for s in series], dtype=int)
 
 
 def _per_style(dataset: Dataset, ids: Sequence[str], dt: float) -> dict[str, list[np.ndarray]]:

@@ -57,6 +57,7 @@ from generative import judges as J
 from generative.dataset import Dataset
 from generative.errors import GenerativeError
 from generative.profile import STYLES
+from generative.splits import PARTS
 
 SPLITS = ("validation", "test")
 KS_FEATURES = ("peak_speed", "duration", "time_to_peak_fraction", "log_dimensionless_jerk")
@@ -106,8 +107,7 @@ def split_ids_from_info(info: Mapping) -> dict[str, list[str]]:
     """The ``train`` / ``validation`` / ``test`` ids a checkpoint's ``info["dataset"]``
     stores (``validation`` absent when the checkpoint has none)."""
     stored = info["dataset"]
-    names = {"train": "train_ids", "validation": "validation_ids", "test": "test_ids"}
-    return {split: list(stored[key]) for split, key in names.items() if key in stored}
+    return {part: list(stored[f"{part}_ids"]) for part in PARTS if f"{part}_ids" in stored}
 
 
 def _resolve_split(split_ids: Mapping[str, Sequence[str]], split: str) -> tuple[list, list]:

@@ -42,6 +42,7 @@ from generative.flow_model import (
 )
 from generative.profile import STYLES
 from generative.splits import check_trainable, split_dataset
+from generative.train import linear_decay
 
 
 @dataclass(frozen=True)
@@ -154,11 +155,7 @@ def _train(
         for _ in range(train_config.validation_draws)
     ]
     optimizer = torch.optim.Adam(field_.parameters(), lr=train_config.lr)
-    span = max(train_config.steps - 1, 1)
-    schedule = torch.optim.lr_scheduler.LambdaLR(
-        optimizer,
-        lambda step: 1.0 - (1.0 - train_config.final_lr_fraction) * min(step, span) / span,
-    )
+    schedule = linear_decay(optimizer, train_config.steps, train_config.final_lr_fraction)
     losses = FlowLosses()
     running = 0.0
     bar = tqdm(range(train_config.steps), desc="flow", disable=not progress, unit="step")

@@ -150,16 +150,16 @@ def generate(
     return redraw_until_at_rest(partial(_draw, nets, normalization), carefulness, n, generator)
 
 
-def _family_draw(checkpoint: dict, path: str | Path) -> Draw:
-    """The one-pass draw of a checkpoint's model family."""
+def _family_draw(checkpoint: dict, path: str | Path) -> tuple[str, Draw]:
+    """The name of a checkpoint's model family and its one-pass draw."""
     if checkpoint["format"] == FLOW_FORMAT:
         field = field_from_checkpoint(checkpoint, path)
         lengths = checkpoint["length_model"]
         quantiles = LengthModel(tuple(tuple(lengths[s]) for s in STYLES)).quantile_table()
         normalization = FlowNormalization(**checkpoint["normalization"])
-        return partial(draw_series, field, normalization, quantiles)
+        return "flow", partial(draw_series, field, normalization, quantiles)
     nets = networks_from_checkpoint(checkpoint, path)
-    return partial(_draw, nets, Normalization(**checkpoint["normalization"]))
+    return "cgan", partial(_draw, nets, Normalization(**checkpoint["normalization"]))
 
 
 class Sampler:
@@ -173,8 +173,7 @@ class Sampler:
     """
 
     def __init__(self, checkpoint: dict, path: str | Path = "checkpoint") -> None:
-        self._draw = _family_draw(checkpoint, path)
-        self.family = "flow" if checkpoint["format"] == FLOW_FORMAT else "cgan"
+        self.family, self._draw = _family_draw(checkpoint, path)
         self.dt = float(checkpoint["normalization"]["dt"])
         self.checkpoint_path = str(path)
         self.info = {key: value for key, value in checkpoint.items() if key != "state"}

@@ -36,17 +36,6 @@ class Split:
         """``{train_ids, validation_ids, test_ids}``, as checkpoints store them."""
         return {f"{part}_ids": list(self.ids(part)) for part in PARTS}
 
-    @classmethod
-    def from_info(cls, info: dict) -> Split:
-        """The split a checkpoint's ``dataset`` entry stores."""
-        missing = [f"{part}_ids" for part in PARTS if f"{part}_ids" not in info]
-        if missing:
-            raise InvalidDataset(
-                f"the checkpoint stores no {', '.join(missing)}: it predates the "
-                "train/validation/test protocol; retrain it with `gesto train`"
-            )
-        return cls(*(tuple(info[f"{part}_ids"]) for part in PARTS))
-
 
 def check_trainable(dataset: Dataset) -> None:
     """``InvalidDataset`` unless the dataset has at least 4 movements and both styles."""

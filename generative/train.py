@@ -253,7 +253,7 @@ def selection_score(
     return worst + float(wrong)
 
 
-def _linear_decay(
+def linear_decay(
     optimizer: torch.optim.Optimizer, epochs: int, final_fraction: float
 ) -> torch.optim.lr_scheduler.LambdaLR:
     """Learning rate falling linearly from its start to ``final_fraction`` of it over
@@ -310,7 +310,7 @@ def train(
     # Phase 1: autoencoder.
     parameters = [*nets.encoder.parameters(), *nets.decoder.parameters()]
     optimizer = torch.optim.Adam(parameters, lr=train_config.ae_lr)
-    schedule = _linear_decay(optimizer, train_config.ae_epochs, train_config.ae_final_lr_fraction)
+    schedule = linear_decay(optimizer, train_config.ae_epochs, train_config.ae_final_lr_fraction)
     bar = tqdm(range(train_config.ae_epochs), desc="autoencoder", disable=not progress, unit="ep")
     for _ in bar:
         total = 0.0
@@ -354,7 +354,7 @@ def train(
         )
         optimizers.append(c_optimizer)
     schedules = [
-        _linear_decay(optimizer, train_config.gan_epochs, train_config.final_lr_fraction)
+        linear_decay(optimizer, train_config.gan_epochs, train_config.final_lr_fraction)
         for optimizer in optimizers
     ]
     # Samples come from an exponential moving average of the generator's weights, which
