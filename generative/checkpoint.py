@@ -146,8 +146,15 @@ def field_from_checkpoint(checkpoint: dict, path: str | Path = "checkpoint"):
     from generative.flow_model import FlowConfig, VelocityField
 
     try:
-        field = VelocityField(FlowConfig(**checkpoint["model_config"]))
-        field.load_state_dict(checkpoint["state"]["field"])
+        state = dict(checkpoint["state"]["field"])
+        config = dict(checkpoint["model_config"])
+        if "guidance" not in config:
+            # Trained before classifier-free guidance: sampled without it, and its label
+            # table lacks the "no label" row, which unguided sampling never reads.
+            config["guidance"] = 1.0
+            state["labels"] = torch.cat([state["labels"], torch.zeros_like(state["labels"][:1])])
+        field = VelocityField(FlowConfig(**config))
+        field.load_state_dict(state)
     except (TypeError, KeyError, RuntimeError) as error:
         raise InvalidCheckpoint(f"checkpoint {str(path)!r} has unusable weights: {error}") from None
     field.eval()

@@ -22,6 +22,14 @@ A movement of ``L`` samples is modelled as p(L | c) p(x | L, c):
 
 Shapes: B batch, T ``max_len``. Sampling integrates dx/dtau = v(x, tau) from tau = 0
 (standard normal) to 1 with ``ode_steps`` midpoint steps.
+
+Classifier-free guidance (Ho and Salimans 2022): training replaces the label of a share
+of each batch by a third, "no label" embedding, so that one field is both v(x | c) and
+v(x); sampling may then use ``v_none + w (v_c - v_none)``, which with w > 1 separates the
+styles more than the conditional field alone. Without it the field's styles overlap more
+than the recorded ones (time to peak: d' 2.6 against 3.1 in the data). It is applied in
+the middle ODE steps only (``guidance_from``, ``guidance_until``; Kynkäänniemi et al.
+2024, "Applying guidance in a limited interval"), which halves its cost.
 """
 
 from __future__ import annotations
@@ -42,7 +50,12 @@ FLOW_FORMAT = "gesto-flow/1"
 @dataclass(frozen=True)
 class FlowConfig:
     """Sizes of the velocity field. ``max_len`` is the padded length T in samples (training
-    sets it to the longest training movement plus a margin)."""
+    sets it to the longest training movement plus a margin). ``guidance`` w is the
+    classifier-free guidance weight of sampling: the field used is
+    ``v_none + w (v_c - v_none)`` (w = 1: the conditional field alone; w > 1 moves a
+    sample further from the other style), in the ODE steps that start at a flow time in
+    [``guidance_from``, ``guidance_until``) only (guidance in a limited interval,
+    Kynkäänniemi et al. 2024); the other steps use the conditional field."""
 
     max_len: int = 60
     hidden: int = 512
@@ -50,7 +63,10 @@ class FlowConfig:
     label: int = 16
     time_frequencies: int = 8
     ode_steps: int = 4
-    dropout: float = 0.0
+    dropout: float = 0.3
+    guidance: float = 1.4
+    guidance_from: float = 0.25
+    guidance_until: float = 0.75
 
 
 @dataclass(frozen=True)
@@ -86,7 +102,8 @@ class VelocityField(nn.Module):
         super().__init__()
         t, h = config.max_len, config.hidden
         self.config = config
-        self.labels = nn.Parameter(torch.empty(2, config.label))
+        # Rows: not careful, careful, and "no label" (classifier-free guidance).
+        self.labels = nn.Parameter(torch.empty(3, config.label))
         self.register_buffer(
             "frequencies", torch.pi * torch.arange(1, config.time_frequencies + 1).float()
         )
@@ -97,9 +114,19 @@ class VelocityField(nn.Module):
         self.out = nn.Linear(h, t)
 
     def forward(
-        self, x: torch.Tensor, tau: torch.Tensor, carefulness: torch.Tensor, lengths: torch.Tensor
+        self,
+        x: torch.Tensor,
+        tau: torch.Tensor,
+        carefulness: torch.Tensor,
+        lengths: torch.Tensor,
+        unlabelled: torch.Tensor | None = None,
     ) -> torch.Tensor:
+        """``unlabelled`` (B,) bool, optional: rows that get the "no label" embedding
+        instead of their carefulness."""
         t = self.config.max_len
+        label = _blend(self.labels[:2], carefulness)  # (B, W)
+        if unlabelled is not None:
+            label = torch.where(unlabelled[:, None], self.labels[2].expand_as(label), label)
         angle = tau[:, None] * self.frequencies  # (B, F)
         lengths = lengths.to(x.dtype)
         phase = torch.arange(t, dtype=x.dtype)[None, :] / (lengths[:, None] - 1.0)  # (B, T)
@@ -107,7 +134,7 @@ class VelocityField(nn.Module):
         y = torch.cat(
             [
                 x,
-                _blend(self.labels, carefulness),
+                label,
                 torch.sin(angle),
                 torch.cos(angle),
                 torch.log(lengths)[:, None] - 3.5,  # ~0 for the median length
@@ -149,13 +176,15 @@ def flow_matching_loss(
     carefulness: torch.Tensor,
     x0: torch.Tensor,
     tau: torch.Tensor,
+    unlabelled: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """Conditional flow matching on the straight path x_tau = (1 - tau) x0 + tau x1: the
     mean squared error between v(x_tau) and x1 - x0 over the movements' samples.
-    x1, x0 (B, T) data and noise, lengths and carefulness (B,), tau (B,) in [0, 1]."""
+    x1, x0 (B, T) data and noise, lengths and carefulness (B,), tau (B,) in [0, 1];
+    ``unlabelled`` (B,) bool: rows trained without their label (label dropout)."""
     m = mask(lengths, field.config.max_len)  # (B, T)
     x_tau = (1.0 - tau[:, None]) * x0 + tau[:, None] * x1
-    predicted = field(x_tau * m, tau, carefulness, lengths)
+    predicted = field(x_tau * m, tau, carefulness, lengths, unlabelled)
     return (((predicted - (x1 - x0)) ** 2) * m).sum() / m.sum()
 
 
@@ -192,6 +221,29 @@ class LengthModel:
         return np.array(table), levels
 
 
+def guided(
+    field: VelocityField,
+    carefulness: torch.Tensor,
+    lengths: torch.Tensor,
+    weight: float | None = None,
+):
+    """(x, tau) -> the sampling velocity at guidance weight w (``field.config.guidance``
+    unless ``weight`` is given): the conditional field when w = 1, else
+    ``v_none + w (v_c - v_none)`` with both halves in one batch."""
+    w = field.config.guidance if weight is None else weight
+    if w == 1.0:
+        return lambda x, tau: field(x, tau, carefulness, lengths)
+    n = len(carefulness)
+    both_c, both_lengths = carefulness.repeat(2), lengths.repeat(2)
+    unlabelled = torch.arange(2 * n) >= n
+
+    def velocity(x: torch.Tensor, tau: torch.Tensor) -> torch.Tensor:
+        v = field(x.repeat(2, 1), tau.repeat(2), both_c, both_lengths, unlabelled)
+        return v[n:] + w * (v[:n] - v[n:])
+
+    return velocity
+
+
 def draw_series(
     field: VelocityField,
     normalization: FlowNormalization,
@@ -220,9 +272,13 @@ def draw_series(
         length_tensor = torch.from_numpy(lengths)
         m = mask(length_tensor, t_max)
         c = torch.full((n,), float(carefulness))
+        config = field.config
+        plain, with_guidance = guided(field, c, length_tensor, 1.0), guided(field, c, length_tensor)
         for k in range(steps):
+            inside = config.guidance_from <= k / steps < config.guidance_until
+            velocity = with_guidance if inside else plain
             tau = torch.full((n,), k / steps)
-            half = x + 0.5 / steps * field(x * m, tau, c, length_tensor)
-            x = x + field(half * m, tau + 0.5 / steps, c, length_tensor) / steps
+            half = x + 0.5 / steps * velocity(x * m, tau)
+            x = x + velocity(half * m, tau + 0.5 / steps) / steps
     speed = normalization.decode(x.numpy()) * m.numpy()
     return speed, lengths

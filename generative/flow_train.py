@@ -48,7 +48,9 @@ from generative.train import linear_decay
 @dataclass(frozen=True)
 class FlowTrainConfig:
     """Training settings. ``seed`` fixes weights, batches and noise; ``split_seed`` the
-    split, so that runs with other seeds are scored on the same movements."""
+    split, so that runs with other seeds are scored on the same movements.
+    ``label_dropout``: the share of each batch trained with the "no label" embedding, which
+    classifier-free guidance (``FlowConfig.guidance``) needs (Ho and Salimans 2022)."""
 
     seed: int = 0
     split_seed: int = 0
@@ -60,6 +62,7 @@ class FlowTrainConfig:
     final_lr_fraction: float = 0.1
     ema_decay: float = 0.995
     late_time_power: float = 3.0
+    label_dropout: float = 0.1
     validate_every: int = 250
     validation_draws: int = 8
     pad_margin: int = 4
@@ -106,7 +109,11 @@ def train_flow(
     threads = torch.get_num_threads()
     torch.set_num_threads(max(1, train_config.threads))
     try:
-        checkpoint = _train(dataset, model_config or FlowConfig(), train_config, progress)
+        # Dropout draws from torch's global generator: seed it too, in a forked state so
+        # that the caller's random numbers are left as they were.
+        with torch.random.fork_rng():
+            torch.manual_seed(train_config.seed)
+            checkpoint = _train(dataset, model_config or FlowConfig(), train_config, progress)
     finally:
         torch.set_num_threads(threads)
     checkpoint["train_seconds"] = time.perf_counter() - started
@@ -165,7 +172,12 @@ def _train(
         # Flow times drawn with density proportional to tau ** (power - 1): more of the
         # training near tau = 1, where the sample-to-sample texture is decided.
         tau = torch.rand(len(index), generator=generator) ** (1.0 / train_config.late_time_power)
-        loss = flow_matching_loss(field_, x[index], lengths[index], c[index], noise, tau)
+        unlabelled = None
+        if train_config.label_dropout > 0.0:
+            unlabelled = torch.rand(len(index), generator=generator) < train_config.label_dropout
+        loss = flow_matching_loss(
+            field_, x[index], lengths[index], c[index], noise, tau, unlabelled
+        )
         optimizer.zero_grad()
         loss.backward()
         optimizer.step()

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import copy
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import torch
@@ -11,9 +14,12 @@ from generative.checkpoint import load_checkpoint, save_checkpoint
 from generative.dataset import load_dataset
 from generative.flow_model import (
     FlowConfig,
+    FlowNormalization,
     LengthModel,
     VelocityField,
+    draw_series,
     flow_matching_loss,
+    guided,
     init_weights,
 )
 from generative.flow_train import FlowTrainConfig, train_flow
@@ -105,6 +111,7 @@ def test_flow_matching_loss_ignores_the_padding():
     config = FlowConfig(max_len=12, hidden=16, layers=2, label=2)
     field = VelocityField(config)
     init_weights(field, torch.Generator().manual_seed(0))
+    field.eval()  # no dropout
     with torch.no_grad():
         field.out.weight.normal_()
     generator = torch.Generator().manual_seed(1)
@@ -133,3 +140,75 @@ def test_a_flow_checkpoint_with_broken_weights_is_refused(tmp_path, tiny_checkpo
     with pytest.raises(InvalidCheckpoint, match="unusable weights"):
         Sampler.load(path)
 
+
+
+def _random_field(max_len: int = 12, **overrides) -> VelocityField:
+    field = VelocityField(FlowConfig(max_len=max_len, hidden=16, layers=2, label=2, **overrides))
+    init_weights(field, torch.Generator().manual_seed(0))
+    with torch.no_grad():
+        field.out.weight.normal_(generator=torch.Generator().manual_seed(1))
+    return field.eval()
+
+
+def test_guidance_extrapolates_from_the_unlabelled_field_to_the_labelled_one():
+    field = _random_field()
+    generator = torch.Generator().manual_seed(2)
+    x, tau = torch.randn(4, 12, generator=generator), torch.rand(4, generator=generator)
+    c, lengths = torch.tensor([0.0, 1.0, 0.3, 1.0]), torch.tensor([5, 12, 8, 9])
+    with torch.no_grad():
+        labelled = field(x, tau, c, lengths)
+        unlabelled = field(x, tau, c, lengths, torch.ones(4, dtype=torch.bool))
+        assert not torch.allclose(labelled, unlabelled)
+        torch.testing.assert_close(guided(field, c, lengths, 1.0)(x, tau), labelled)
+        torch.testing.assert_close(
+            guided(field, c, lengths, 2.5)(x, tau), unlabelled + 2.5 * (labelled - unlabelled)
+        )
+
+
+def test_guidance_applies_only_inside_its_interval():
+    generator = torch.Generator()
+    normalization = FlowNormalization(dt=0.05, speed_scale=1.0, max_len=12, mean=0.5, std=0.3)
+    quantiles = LengthModel.fit({"not_careful": [0.3, 0.4], "careful": [0.4, 0.5]}).quantile_table()
+
+    def sample(**config):
+        field = _random_field(**config)
+        return draw_series(field, normalization, quantiles, 1.0, 5, generator.manual_seed(3))[0]
+
+    plain = sample(guidance=1.0)
+    never = sample(guidance=3.0, guidance_from=1.0, guidance_until=1.0)
+    np.testing.assert_array_equal(never, plain)
+    late = sample(guidance=3.0, guidance_from=0.5, guidance_until=1.0)
+    assert not np.array_equal(late, plain)
+    assert not np.array_equal(late, sample(guidance=3.0, guidance_from=0.0, guidance_until=1.0))
+
+
+def test_label_dropout_trains_the_no_label_embedding(tiny_dataset):
+    config = FlowTrainConfig(steps=30, batch_size=16, validate_every=10, seed=5)
+    fields = {}
+    for dropout in (0.0, 0.3):
+        checkpoint = train_flow(
+            tiny_dataset, TINY_MODEL, replace(config, label_dropout=dropout), progress=False
+        )
+        fields[dropout] = checkpoint["state"]["field"]["labels"]
+    initial = VelocityField(TINY_MODEL)
+    init_weights(initial, torch.Generator().manual_seed(5))
+    # Only Adam's updates of the rows that were used move them; EMA keeps the rest.
+    assert torch.allclose(fields[0.0][2], initial.labels[2].detach(), atol=1e-6)
+    assert not torch.allclose(fields[0.3][2], initial.labels[2].detach(), atol=1e-3)
+
+
+def test_a_checkpoint_from_before_label_dropout_still_samples(tmp_path, tiny_checkpoint):
+    old = copy.deepcopy(tiny_checkpoint)
+    old["state"]["field"]["labels"] = old["state"]["field"]["labels"][:2].clone()
+    old["model_config"] = {
+        k: v for k, v in old["model_config"].items() if not k.startswith("guidance")
+    }
+    path = tmp_path / "old.pt"
+    save_checkpoint(old, path)
+    unguided = copy.deepcopy(tiny_checkpoint)
+    unguided["model_config"]["guidance"] = 1.0
+    new_path = tmp_path / "new.pt"
+    save_checkpoint(unguided, new_path)
+    a = Sampler.load(path).sample_arrays(1.0, 5, seed=3)[0]
+    b = Sampler.load(new_path).sample_arrays(1.0, 5, seed=3)[0]
+    np.testing.assert_array_equal(a, b)
