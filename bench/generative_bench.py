@@ -24,7 +24,7 @@ import numpy as np
 import torch
 
 from generative import CarefulnessClassifier, Sampler
-from generative.checkpoint import DEFAULT_CHECKPOINT, FLOW_FORMAT, load_checkpoint
+from generative.checkpoint import DEFAULT_CHECKPOINT
 
 
 def timed(function, repeats: int) -> list[float]:
@@ -81,8 +81,7 @@ def main() -> int:
             1e3,
         )
 
-    shipped = load_checkpoint(args.checkpoint)
-    family = "flow" if shipped["format"] == FLOW_FORMAT else "cgan"
+    shipped, family = sampler.info, sampler.family
     print(
         f"{args.checkpoint.name} ({family}): trained in {shipped['train_seconds']:.1f} s "
         f"with {shipped['train_config']['threads']} thread(s)"

@@ -193,9 +193,9 @@ def _judge_tasks(real, draws, seeds, dt, config) -> list[tuple[tuple, Callable, 
     the longest, so that parallel workers finish together."""
     (train, y_train), (split, y_split) = real["train"], real["split"]
     tasks = []
+    scored = {g: d["score"] for g, d in draws.items()}
     for judge in J.STYLE_JUDGES:
         for s in J.seeds_of(judge, seeds):
-            scored = {g: d["score"] for g, d in draws.items()}
             args = (judge, s, train, y_train, split, y_split, scored, dt, config)
             tasks.append((("style", judge, s), _real_style_task, args))
     for g, d in draws.items():
@@ -581,7 +581,7 @@ def markdown_table(report: dict) -> str:
             f"style fidelity, {judge}",
             lambda g, j=judge: _mark(
                 _mean_std(g["style"][j]["fidelity"]),
-                g["style"][j]["fidelity"]["mean"] >= TARGETS["style_fidelity_min"][1],
+                meets(g["style"][j]["fidelity"]["mean"], TARGETS["style_fidelity_min"]),
             ),
             ref=_mean_std(gens[names[0]]["style"][judge]["reference"]),
             target=target_text("style_fidelity_min"),
@@ -591,7 +591,7 @@ def markdown_table(report: dict) -> str:
             f"TSTR gap, {judge} (TSTR accuracy)",
             lambda g, j=judge: _mark(
                 f"{_mean_std(g['style'][j]['tstr_gap'])} ({g['style'][j]['tstr']['mean']:.3f})",
-                g["style"][j]["tstr_gap"]["mean"] <= TARGETS["tstr_gap_max"][1],
+                meets(g["style"][j]["tstr_gap"]["mean"], TARGETS["tstr_gap_max"]),
             ),
             target=target_text("tstr_gap_max"),
         )
@@ -600,18 +600,18 @@ def markdown_table(report: dict) -> str:
             row(
                 f"KS {style}, {name}",
                 lambda g, s=style, k=name: _mark(
-                    f"{g['ks'][s][k]:.3f}", g["ks"][s][k] <= TARGETS["ks_max"][1]
+                    f"{g['ks'][s][k]:.3f}", meets(g["ks"][s][k], TARGETS["ks_max"])
                 ),
                 ref=f"{reference['ks'][style][name]:.3f}",
                 target=target_text("ks_max"),
             )
-    low, high = TARGETS["spread_ratio_worst"][1]
     for style in STYLES:
         for name in SPREAD_FEATURES:
             row(
                 f"spread {style}, std {name} ratio",
                 lambda g, s=style, k=name: _mark(
-                    f"{g['spread'][s][k]:.3f}", low <= g["spread"][s][k] <= high
+                    f"{g['spread'][s][k]:.3f}",
+                    meets(g["spread"][s][k], TARGETS["spread_ratio_worst"]),
                 ),
                 ref=f"{reference['spread'][style][name]:.3f}",
                 target=target_text("spread_ratio_worst"),

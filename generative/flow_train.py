@@ -215,12 +215,7 @@ def _train(
             style: list(values)
             for style, values in zip(STYLES, LengthModel.fit(durations).log_durations, strict=True)
         },
-        "dataset": {
-            "path": str(dataset.path).rsplit("/", 1)[-1],
-            "sha256": dataset.sha256,
-            "movements": len(dataset),
-            **split.as_dict(),
-        },
+        "dataset": split.record(dataset),
         "losses": asdict(losses),
         "classifier": fit_classifier(speeds, styles, dataset.dt),
         "versions": {"torch": str(torch.__version__), "python": platform.python_version()},

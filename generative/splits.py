@@ -9,6 +9,7 @@ on the same movements.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -35,6 +36,16 @@ class Split:
     def as_dict(self) -> dict[str, list[str]]:
         """``{train_ids, validation_ids, test_ids}``, as checkpoints store them."""
         return {f"{part}_ids": list(self.ids(part)) for part in PARTS}
+
+    def record(self, dataset: Dataset) -> dict:
+        """A checkpoint's ``dataset`` entry: the file's name and SHA-256, its number of
+        movements and this split's ids."""
+        return {
+            "path": Path(dataset.path).name,
+            "sha256": dataset.sha256,
+            "movements": len(dataset),
+            **self.as_dict(),
+        }
 
 
 def check_trainable(dataset: Dataset) -> None:

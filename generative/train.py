@@ -25,7 +25,6 @@ import math
 import platform
 import time
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 
 import numpy as np
 import torch
@@ -434,12 +433,7 @@ def train(
         "model_config": asdict(config),
         "train_config": asdict(train_config),
         "normalization": asdict(normalization),
-        "dataset": {
-            "path": Path(dataset.path).name,
-            "sha256": dataset.sha256,
-            "movements": len(dataset),
-            **split.as_dict(),
-        },
+        "dataset": split.record(dataset),
         "losses": asdict(losses),
         "classifier": classifier,
         "train_seconds": time.perf_counter() - started,
