@@ -29,7 +29,6 @@ from robots import Robot, get_robot
 CUT = 0.01  # planned speed this far (relative) below the desired one counts as cut
 NEAR_REST = 0.05  # ... where the desired speed is above this fraction of its peak
 MERGE_GAP = 0.1  # [s]: cuts closer than this are reported as one
-AT_REST = 1e-3  # end speeds below this fraction of the peak are not worth a warning
 
 
 @dataclass(frozen=True)
@@ -122,19 +121,16 @@ def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest"
 def plan_warnings(retiming: Retiming, desired: DesiredMotion, metrics: Distortion) -> list[str]:
     """Where and why the planned motion departs from the desired one, one sentence each."""
     notes = []
-    # Below a thousandth of the peak a profile is at rest for any purpose of the warning.
-    rest = AT_REST * float(desired.speed.max())
-    start, end = float(desired.speed[0]), float(desired.speed[-1])
-    start, end = (start if start > rest else 0.0), (end if end > rest else 0.0)
-    if start > 0 or end > 0:
-        what = "starts and ends" if start > 0 and end > 0 else "starts" if start > 0 else "ends"
-        speeds = " and ".join(f"{v:.3f} m/s" for v in (start, end) if v > 0)
-        if retiming.mode in ("closest", "time_optimal"):
-            notes.append(f"the profile {what} at {speeds}, not at rest; the plan starts and "
-                         f"ends at rest")
-        else:
-            notes.append(f"the profile {what} at {speeds}, not at rest: the arm must jump "
-                         f"to that speed")
+    if desired.resampled_from is not None:
+        notes.append(f"the profile's {desired.resampled_from} samples were resampled onto "
+                     f"{desired.time.size - (desired.ramps[0] > 0) - (desired.ramps[1] > 0)} "
+                     f"over its duration ({desired.dt * 1000:.3g} ms apart) for planning")
+    lead, tail = desired.ramps
+    if lead > 0 or tail > 0:
+        what = "starts and ends" if lead > 0 and tail > 0 else "starts" if lead > 0 else "ends"
+        ramps = " and ".join(f"{v * 1000:.0f} ms" for v in (lead, tail) if v > 0)
+        notes.append(f"the profile {what} moving, not at rest: brought to rest by linear "
+                     f"ramps of {ramps}")
     shape = (f"planned peak speed {metrics.peak_speed_ratio:.2f} of the desired, duration "
              f"{retiming.duration:.2f} s instead of {desired.duration:.2f} s")
     if retiming.mode == "time_optimal":
@@ -145,10 +141,13 @@ def plan_warnings(retiming: Retiming, desired: DesiredMotion, metrics: Distortio
                      f"fit the joint limits ({shape}); {_binding_text(retiming.bindings)}")
     elif retiming.mode == "closest" and retiming.status is RetimeStatus.LIMITED:
         for first, last in _cut_spans(retiming):
-            t0 = float(retiming.parametrization.arrival[first])
-            t1 = float(retiming.parametrization.arrival[last])
+            # The span runs from the last node still on the desired profile to the first one
+            # back on it: a cut at a single node is never zero wide.
+            arrival = retiming.parametrization.arrival
+            t0 = float(arrival[max(first - 1, 0)])
+            t1 = float(arrival[min(last + 1, arrival.size - 1)])
             inside = [b for b in retiming.bindings if b.end >= t0 and b.start <= t1]
-            notes.append(f"the limits cut the profile between t = {t0:.2f} s and t = {t1:.2f} s; "
+            notes.append(f"the limits cut the profile between t = {t0:.3f} s and t = {t1:.3f} s; "
                          f"{_binding_text(inside)}")
         notes.append(f"closest feasible profile: {shape}")
     return notes
@@ -180,7 +179,7 @@ def _binding_text(bindings) -> str:
         if item not in seen:
             seen.append(item)
     if not seen:
-        return "no joint limit is reached exactly (the start and end at rest shape it)"
+        return "no joint limit is reached exactly"
     verb = "binds" if len(seen) == 1 else "bind"
     return f"{', '.join(seen)} {verb}"
 

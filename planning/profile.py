@@ -3,6 +3,21 @@
 The duration is kept and the speeds are scaled so that the integral of speed over time equals
 the path length. ``planning`` does not import ``generative``: a profile is anything with a
 sample period ``dt`` [s] and a ``speed`` series [m/s] (``generative.SpeedProfile`` is one).
+
+Two things are done to a profile here, once, for every retiming mode:
+
+- **Brought to rest.** A robot starts and ends a movement at rest, and the recorded human
+  movements were cut where the hand's speed crossed 5% of its peak, so sampled profiles start
+  and end at a few percent of their peak, not at zero. A profile that does not start (end) at
+  rest gets a linear ramp from rest to its first speed (from its last speed to rest), at the
+  acceleration ``2 peak / duration``: the mean acceleration of a symmetric bell from rest to
+  its peak. A ramp therefore lasts ``(v_end / peak) * duration / 2``, a few percent of the
+  movement for a sampled profile, and depends on neither the sample period nor the control
+  rate. The ramps add time; the speeds are scaled afterwards, so the path length is covered.
+- **Resampled when long.** Planning costs grow with the number of samples; a profile of more
+  than ``MAX_PLANNED_SAMPLES`` samples is resampled, linearly in time, onto that many samples
+  over its own duration (``DesiredMotion.resampled_from`` says so). Every profile the shipped
+  generator draws, and a 20 s recording at 100 Hz, is planned as it is.
 """
 
 from __future__ import annotations
@@ -18,6 +33,8 @@ from robots.arrays import frozen
 MIN_SAMPLES = 3
 MAX_DURATION = 60.0  # [s]: a transport movement, not a day's work
 MIN_DT = 1e-4  # [s]
+MAX_PLANNED_SAMPLES = 2001  # longer profiles are resampled onto this many samples
+RAMP_ACCELERATION = 2.0  # ramps to rest accelerate at this times peak / duration
 
 
 class Profile(Protocol):
@@ -27,17 +44,22 @@ class Profile(Protocol):
 
 @dataclass(frozen=True)
 class DesiredMotion:
-    """Desired arc length s(t) [m] and speed v(t) [m/s] at the profile's own time stamps."""
+    """Desired arc length s(t) [m] and speed v(t) [m/s] at the profile's own time stamps,
+    from rest to rest (see the module docstring).
+
+    ``time`` is the profile's sample times, shifted by the leading ramp, with the ramps' ends
+    added: it is uniform at ``dt`` except across the ramps. ``ramps`` are the durations [s]
+    of the ramps added at the start and at the end (0 where the profile was at rest).
+    """
 
     time: np.ndarray  # [s], shape (k,), time[0] = 0
-    speed: np.ndarray  # [m/s], shape (k,)
+    speed: np.ndarray  # [m/s], shape (k,), speed[0] = speed[-1] = 0
     arc_length: np.ndarray  # [m], shape (k,), arc_length[-1] = length
     length: float  # [m]
     scale: float  # speed factor applied to the profile (length over the profile's own integral)
-
-    @property
-    def dt(self) -> float:
-        return float(self.time[1] - self.time[0])
+    dt: float = 0.0  # [s]: the profile's sample period (after resampling, if any)
+    ramps: tuple[float, float] = (0.0, 0.0)
+    resampled_from: int | None = None  # the profile's own sample count, when resampled
 
     @property
     def duration(self) -> float:
@@ -78,12 +100,23 @@ def check_profile(dt, speed) -> tuple[float, np.ndarray]:
 
 
 def rescale(profile: Profile, length: float) -> DesiredMotion:
-    """Scale ``profile`` so it covers ``length`` [m] in its own duration (the paper's remap)."""
+    """Scale ``profile`` so it covers ``length`` [m] in its own duration (the paper's remap),
+    resampled when long and brought to rest at both ends (see the module docstring)."""
     dt, speed = check_profile(profile.dt, profile.speed)
     if not np.isfinite(length) or length <= 0:
         raise InvalidArgument(f"length must be a positive number of metres, got {length!r}")
+    if not np.any(speed > 0):
+        raise InvalidArgument("profile speed is zero throughout: it covers no distance")
     time = np.arange(speed.size) * dt
-    travelled = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * dt)])
+    resampled_from = None
+    if speed.size > MAX_PLANNED_SAMPLES:
+        resampled_from = int(speed.size)
+        duration = float(time[-1])
+        time = np.linspace(0.0, duration, MAX_PLANNED_SAMPLES)
+        speed = np.interp(time, np.arange(resampled_from) * dt, speed)
+        dt = duration / (MAX_PLANNED_SAMPLES - 1)
+    time, speed, ramps = to_rest(time, speed)
+    travelled = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(time))])
     if travelled[-1] <= 1e-12:
         raise InvalidArgument("profile speed is zero throughout: it covers no distance")
     scale = float(length) / float(travelled[-1])
@@ -95,4 +128,24 @@ def rescale(profile: Profile, length: float) -> DesiredMotion:
         arc_length=frozen(arc),
         length=float(length),
         scale=scale,
+        dt=float(dt),
+        ramps=ramps,
+        resampled_from=resampled_from,
     )
+
+
+def to_rest(time: np.ndarray, speed: np.ndarray
+            ) -> tuple[np.ndarray, np.ndarray, tuple[float, float]]:
+    """``(time, speed, ramps)``: the profile with a linear ramp from rest before its first
+    sample and to rest after its last one, where it is not at rest there (module docstring)."""
+    duration = float(time[-1] - time[0])
+    acceleration = RAMP_ACCELERATION * float(speed.max()) / duration
+    lead = float(speed[0]) / acceleration
+    tail = float(speed[-1]) / acceleration
+    if lead > 0:
+        time = np.concatenate([[0.0], time + lead])
+        speed = np.concatenate([[0.0], speed])
+    if tail > 0:
+        time = np.append(time, time[-1] + tail)
+        speed = np.append(speed, 0.0)
+    return time, speed, (lead, tail)

@@ -72,6 +72,7 @@ SNAP_ABSOLUTE = 1e-5  # ... or this close, as a fraction of max(bd)
 # problems (a profile far steeper than the arm near rest) stall at the tightest, and are
 # solved again looser rather than failed.
 _TOLERANCES = (1e-7, 1e-5)
+SCALE_RATIO = 3.0  # the most two neighbouring nodes' variable scales differ by
 _REGULARIZATION = 1e-10  # on a when J is off: keeps HPIPM's Riccati recursion definite
 
 
@@ -182,7 +183,11 @@ def _solve_once(problem: ClosestProblem, envelope_b: np.ndarray) -> ClosestSolut
     # Each node's b in units of the most it can be, so tiny values near rest keep their
     # relative accuracy (see _Pattern.fill).
     node_scale = np.maximum(np.minimum(problem.upper, envelope_b), 1e-9 * cap)
-    node_scale[[0, -1]] = node_scale[[1, -2]]  # b = 0 there: any scale, their neighbour's
+    # Nodes at or near b = 0 (the ends, a pause of the desired profile) get no finer scale
+    # than a third of their neighbours': scales that differ more between two linked nodes ruin
+    # the conditioning of the dynamics row between them (HPIPM stalled on pauses and on the
+    # ramps to rest with ratios of 10 and more).
+    node_scale = _graded(node_scale, SCALE_RATIO)
     b, iterations = _solve(problem, cap, node_scale)
     excess = problem.violation(b)
     if excess > FEASIBILITY_TOLERANCE:
@@ -191,6 +196,15 @@ def _solve_once(problem: ClosestProblem, envelope_b: np.ndarray) -> ClosestSolut
     b = _snap_to_desired(problem, b)
     return ClosestSolution(b=b, objective=problem.objective(b), rounds=1,
                            iterations=iterations, solver=SOLVER)
+
+
+def _graded(scale: np.ndarray, ratio: float) -> np.ndarray:
+    """The smallest values >= ``scale`` whose neighbours differ by at most ``ratio``."""
+    step = np.log(ratio) * np.arange(scale.size)
+    log = np.log(scale)
+    log = np.maximum.accumulate(log + step) - step  # at least the left neighbour / ratio
+    log = (np.maximum.accumulate((log - step)[::-1]) + step[::-1])[::-1]  # ... and the right
+    return np.exp(log)
 
 
 def _snap_to_desired(problem: ClosestProblem, b: np.ndarray) -> np.ndarray:

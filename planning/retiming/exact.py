@@ -1,11 +1,11 @@
 """``exact``: the desired profile as it is, or ``InfeasibleProfile`` naming the worst breach.
 
-The check runs on the grid, where the retiming modes enforce the limits: joint velocities at
-every node and joint accelerations on both sides of every node. A profile that does not start
-(or end) at rest also needs the joints to reach (or leave) their speed within one control
-period, which counts as an acceleration at t = 0 (or at the end). Of all breaches the error
-names the *worst* one (largest required value over limit), not the first in time: that is the
-joint and the moment that would have to change most for the profile to become feasible.
+The check is the one every mode is held to: joint velocities and accelerations at every node
+and inside every interval of the grid (``usage.dense_usage``). The desired motion starts and
+ends at rest (``profile.rescale``), so there is no speed step at an end to check. Of all
+breaches the error names the *worst* one (largest required value over limit), not the first in
+time: that is the joint and the moment that would have to change most for the profile to
+become feasible.
 """
 
 from __future__ import annotations
@@ -13,38 +13,39 @@ from __future__ import annotations
 import numpy as np
 
 from planning.errors import InfeasibleProfile
+from planning.retiming.grid import PathGrid
 from planning.retiming.parametrization import PathParametrization
-from planning.retiming.usage import LimitUsage
-
-TOLERANCE = 1e-9  # relative: required values within this of the limit are at the limit
+from planning.retiming.usage import DenseUsage
 
 
-def check_exact(usage: LimitUsage, parametrization: PathParametrization, joint_names,
-                velocity: np.ndarray, acceleration: np.ndarray,
-                jumps: np.ndarray | None = None) -> None:
-    """Raise ``InfeasibleProfile`` if ``usage`` exceeds 1 anywhere, or ``jumps`` (the
-    acceleration use of starting and stopping within a control period when the profile does
-    not start or end at rest, ``usage.end_jumps``); do nothing otherwise."""
-    jump = 0.0 if jumps is None else float(jumps.max())
-    if max(usage.worst, jump) <= 1.0 + TOLERANCE:
+def check_exact(usage: DenseUsage, parametrization: PathParametrization, grid: PathGrid,
+                joint_names, velocity: np.ndarray, acceleration: np.ndarray,
+                feasible: float) -> None:
+    """Raise ``InfeasibleProfile`` if ``usage`` exceeds ``feasible`` (1 plus the tolerance)
+    anywhere; do nothing otherwise."""
+    if usage.worst <= feasible:
         return
-    if jump > usage.worst:
-        end, joint = np.unravel_index(np.argmax(jumps), jumps.shape)
-        time = 0.0 if end == 0 else parametrization.duration
-        ratio, limit, quantity, unit = (jumps[end, joint], acceleration[joint],
-                                        "acceleration", "rad/s^2")
-    elif usage.velocity.max() >= usage.acceleration.max():
-        node, joint = np.unravel_index(np.argmax(usage.velocity), usage.velocity.shape)
-        time = parametrization.arrival[node]
-        ratio, limit, quantity, unit = (usage.velocity[node, joint], velocity[joint],
-                                        "velocity", "rad/s")
+    if usage.velocity.max() >= usage.acceleration.max():
+        joint = int(np.argmax(usage.velocity))
+        ratio, limit, where = usage.velocity[joint], velocity[joint], usage.velocity_at[joint]
+        quantity, unit = "velocity", "rad/s"
     else:
-        interval, end, joint = np.unravel_index(np.argmax(usage.acceleration),
-                                                usage.acceleration.shape)
-        # End 0 is the interval's start, left at the node's departure; end 1 its arrival.
-        time = (parametrization.departure[interval] if end == 0
-                else parametrization.arrival[interval + 1])
-        ratio, limit, quantity, unit = (usage.acceleration[interval, end, joint],
-                                        acceleration[joint], "acceleration", "rad/s^2")
-    raise InfeasibleProfile(joint=joint_names[joint], time=float(time), quantity=quantity,
-                            required=float(ratio * limit), limit=float(limit), unit=unit)
+        joint = int(np.argmax(usage.acceleration))
+        ratio, limit = usage.acceleration[joint], acceleration[joint]
+        where, quantity, unit = usage.acceleration_at[joint], "acceleration", "rad/s^2"
+    raise InfeasibleProfile(joint=joint_names[joint], time=_time_at(parametrization, grid, where),
+                            quantity=quantity, required=float(ratio * limit),
+                            limit=float(limit), unit=unit)
+
+
+def _time_at(parametrization: PathParametrization, grid: PathGrid, s: float) -> float:
+    """When the parametrization passes arc length ``s`` [m] (on its way out of a dwell)."""
+    i = int(np.clip(np.searchsorted(grid.s, s, side="right") - 1, 0, grid.size - 2))
+    v0 = float(np.sqrt(parametrization.b[i]))
+    a = float(parametrization.acceleration[i])
+    d = float(s - grid.s[i])
+    if abs(a) > 1e-12:
+        tau = (np.sqrt(max(v0 * v0 + 2.0 * a * d, 0.0)) - v0) / a
+    else:
+        tau = d / v0 if v0 > 0 else 0.0
+    return float(parametrization.departure[i] + max(tau, 0.0))

@@ -13,7 +13,9 @@ The grid is the union of two sets of arc lengths:
   limits enforced at interval ends hold in between to a few hundredths of a percent.
 
 Desired samples closer than ``MERGE_DISTANCE`` (a stretch where the profile is at rest) are one
-node, and the time spent there is kept as that node's *dwell*.
+node, and the time spent there is kept as that node's *dwell*. The distance is a picometre, far
+below anything a profile means but far above round-off: a slow profile keeps its near-rest
+samples as nodes, so no time is lost at its ends. The last stretch is the path's end exactly.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from planning.errors import InvalidArgument
 from planning.ik import JointPath
 from planning.profile import DesiredMotion
 
-MERGE_DISTANCE = 1e-9  # [m]: nodes closer than this are one point of the path
+MERGE_DISTANCE = 1e-12  # [m]: nodes closer than this are one point of the path
 LENGTH_TOLERANCE = 1e-9  # relative: the desired motion must cover the joint path's length
 
 
@@ -74,6 +76,9 @@ def build_grid(path: JointPath, desired: DesiredMotion) -> tuple[PathGrid, Desir
         )
     arc = np.clip(np.asarray(desired.arc_length, dtype=float), 0.0, length)
     speed = np.asarray(desired.speed, dtype=float)
+    if speed[0] != 0.0 or speed[-1] != 0.0:
+        raise InvalidArgument("the desired motion must start and end at rest: make it with "
+                              "planning.rescale, which brings a profile to rest")
     time = np.asarray(desired.time, dtype=float)
 
     # Desired samples: one node per stretch of samples within MERGE_DISTANCE of each other;
@@ -82,13 +87,11 @@ def build_grid(path: JointPath, desired: DesiredMotion) -> tuple[PathGrid, Desir
     first = np.flatnonzero(new_node)
     last = np.concatenate([first[1:] - 1, [arc.size - 1]])
     sample_s = arc[first]
-    sample_s[-1] = length if length - sample_s[-1] <= MERGE_DISTANCE else sample_s[-1]
+    sample_s[-1] = length  # the profile ends at the path's end (``rescale`` makes it exact)
     sample_b = speed[last] ** 2
     sample_dwell = time[last] - time[first]
-    if sample_s[-1] < length:  # round-off: the profile ends a hair short of the path's end
-        sample_s = np.append(sample_s, length)
-        sample_b = np.append(sample_b, 0.0)
-        sample_dwell = np.append(sample_dwell, 0.0)
+    if sample_s.size < 2:
+        raise InvalidArgument("the desired motion does not move along the path")
 
     # IK nodes, except those that (nearly) coincide with a desired sample.
     nodes = np.asarray(path.nodes, dtype=float) - lo

@@ -11,6 +11,14 @@ control rate with ``sample_trajectory``:
 
 Every mode also reports the TOPP-RA envelope sdot_max(s), the most any feasible motion can
 reach at each point of the path: where the planned speed touches it, the limits bite.
+
+Limits hold between the grid's nodes too, checked at interior points of every interval
+(``usage.dense_usage``) to ``LIMIT_TOLERANCE``: ``closest`` and ``time_optimal`` solve against
+limits tightened by the measured overshoot between nodes when there is one (a few hundredths
+of a percent, ``Retiming.limit_factor``), ``scaled`` takes its factor from the dense use, and
+``exact`` rejects a profile that passes a limit anywhere. The desired motion starts and ends at
+rest (``profile.rescale`` brings it there), so no mode depends on the control rate except
+through the sampling itself.
 """
 
 from __future__ import annotations
@@ -32,17 +40,20 @@ from planning.retiming.closest import (
     build_closest,
     solve_closest,
 )
+from planning.errors import RetimingFailed
 from planning.retiming.constraints import AccelerationLimit, VelocityLimit
 from planning.retiming.exact import check_exact
 from planning.retiming.grid import DesiredOnGrid, PathGrid, build_grid
 from planning.retiming.parametrization import PathParametrization, parametrize
 from planning.retiming.scaled import time_scale
 from planning.retiming.time_optimal import Envelope, envelope_from, time_optimal
-from planning.retiming.usage import Binding, bindings, end_jumps, limit_usage
+from planning.retiming.usage import Binding, bindings, dense_usage, limit_usage
 from planning.trajectory import JointTrajectory, check_control_rate, sample_trajectory
 
 MODES = ("closest", "time_optimal", "scaled", "exact")
-FEASIBLE = 1.0 + 1e-9  # limit usage up to this counts as within the limits
+LIMIT_TOLERANCE = 1e-6  # relative: limit use up to 1 + this counts as within the limits
+FEASIBLE = 1.0 + LIMIT_TOLERANCE
+TIGHTENING_ROUNDS = 4  # solves against tightened limits before giving up
 
 
 class RetimeStatus(enum.Enum):
@@ -60,7 +71,9 @@ class Retiming:
     ``parametrization`` is s(t) on the grid (nodes, b = sdot^2, node times); ``envelope`` the
     TOPP-RA sdot_max(s); ``time_scale`` the slow-down factor of ``scaled`` (1 otherwise);
     ``grid`` and ``desired`` the grid and the desired motion on it; ``bindings`` where a joint
-    runs at a limit; ``timings`` seconds spent per step (grid, envelope, solve, sampling).
+    runs at a limit; ``limit_factor`` the fraction of the limits the solve was held to (1, or a
+    hair less where the motion would pass a limit between nodes); ``timings`` seconds spent per
+    step (grid, envelope, solve, sampling).
     """
 
     mode: str
@@ -73,6 +86,7 @@ class Retiming:
     time_scale: float
     bindings: tuple[Binding, ...]
     qp_rounds: int
+    limit_factor: float = 1.0
     timings: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
 
     @property
@@ -98,7 +112,8 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
            control_rate: float = 100.0, jerk_weight: float = JERK_WEIGHT) -> Retiming:
     """Time-parametrize ``path`` after ``desired`` within the robot's joint limits.
 
-    ``desired`` must cover the path's length (``rescale(profile, path.cartesian.length)``).
+    ``desired`` must cover the path's length and start and end at rest (``rescale(profile,
+    path.cartesian.length)`` makes it so).
     ``control_rate`` [Hz] is the trajectory's sampling rate (10 to 1000); ``jerk_weight``
     weighs ``closest``'s penalty on jerk that differs from the desired profile's.
 
@@ -114,38 +129,45 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
 
     grid, wanted = build_grid(path, desired)
     limits = path.robot.limits
-    velocity = VelocityLimit(np.asarray(limits.velocity))
-    acceleration = AccelerationLimit(np.asarray(limits.acceleration))
-    bound = velocity.bounds(grid)
-    rows = acceleration.rows(grid)
+    v_max = np.asarray(limits.velocity, dtype=float)
+    a_max = np.asarray(limits.acceleration, dtype=float)
     clock = _lap(timings, "grid", clock)
 
-    fastest = time_optimal(path, grid, velocity.velocity, acceleration.acceleration)
+    fastest = time_optimal(path, grid, v_max, a_max)
     envelope = envelope_from(grid, fastest, parametrize(grid.s, fastest).duration)
     clock = _lap(timings, "envelope", clock)
 
-    desired_usage = limit_usage(grid, wanted.b, velocity, rows)
-    jumps = end_jumps(grid, wanted.b, acceleration.acceleration, rate)
-    at_rest = wanted.b[0] == 0.0 and wanted.b[-1] == 0.0
-    scale, rounds, dwell = 1.0, 0, wanted.dwell
-    if mode == "time_optimal":
-        b, dwell, status = fastest, None, RetimeStatus.TIME_OPTIMAL
-    elif mode == "exact":
+    wanted_use = dense_usage(path, grid, wanted.b, v_max, a_max)
+    scale, rounds, dwell, factor = 1.0, 0, wanted.dwell, 1.0
+    if mode == "exact":
+        check_exact(wanted_use, parametrize(grid.s, wanted.b, dwell), grid,
+                    path.joint_names, v_max, a_max, FEASIBLE)
         b, status = wanted.b, RetimeStatus.UNCHANGED
-        check_exact(desired_usage, parametrize(grid.s, b, dwell), path.joint_names,
-                    velocity.velocity, acceleration.acceleration, jumps)
     elif mode == "scaled":
-        scale = time_scale(desired_usage, jumps)
-        scale = 1.0 if scale <= FEASIBLE else scale
+        scale = time_scale(wanted_use)
+        scale = 1.0 if scale <= FEASIBLE else scale * (1.0 + LIMIT_TOLERANCE)
         b, dwell = wanted.b / scale**2, wanted.dwell * scale
         status = RetimeStatus.UNCHANGED if scale == 1.0 else RetimeStatus.LIMITED
-    elif desired_usage.worst <= FEASIBLE and at_rest:
-        # The QP's objective is zero exactly here and it is feasible: this *is* its solution.
+    elif mode == "closest" and wanted_use.worst <= FEASIBLE:
+        # The desired motion is feasible: it is closest's answer (its objective is 0 there).
         b, status = wanted.b, RetimeStatus.UNCHANGED
     else:
-        problem = build_closest(grid, wanted.b, bound, rows, weight)
-        solution = solve_closest(problem, fastest)
-        b, rounds, status = solution.b, solution.rounds, RetimeStatus.LIMITED
+        def solve(k: float) -> tuple[np.ndarray, int]:
+            if mode == "time_optimal":
+                plain = fastest if k == 1.0 else time_optimal(path, grid, k * v_max, k * a_max)
+                return plain, 0
+            if weight == 0.0:  # the pointwise-largest feasible b under the desired one
+                return time_optimal(path, grid, k * v_max, k * a_max, cap=wanted.b), 0
+            problem = build_closest(grid, wanted.b, VelocityLimit(k * v_max).bounds(grid),
+                                    AccelerationLimit(k * a_max).rows(grid), weight)
+            solution = solve_closest(problem, fastest)
+            return solution.b, solution.rounds
+
+        b, rounds, factor = _within_limits(solve, path, grid, v_max, a_max)
+        if mode == "time_optimal":
+            dwell, status = None, RetimeStatus.TIME_OPTIMAL
+        else:
+            status = RetimeStatus.LIMITED
     parametrization = parametrize(grid.s, b, dwell)
     clock = _lap(timings, "solve", clock)
 
@@ -153,12 +175,31 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
                                    parametrization.velocity, parametrization.acceleration_at,
                                    rate)
     clock = _lap(timings, "sampling", clock)
-    usage = limit_usage(grid, parametrization.b, velocity, rows)
+    # Where a joint runs at a limit, against the limits the solve was held to.
+    usage = limit_usage(grid, parametrization.b, VelocityLimit(factor * v_max),
+                        AccelerationLimit(factor * a_max).rows(grid))
     found = bindings(usage, parametrization.departure, path.joint_names)
     return Retiming(mode=mode, status=status, trajectory=trajectory,
                     parametrization=parametrization, envelope=envelope, grid=grid,
                     desired=wanted, time_scale=scale, bindings=found, qp_rounds=rounds,
-                    timings=MappingProxyType(timings))
+                    limit_factor=factor, timings=MappingProxyType(timings))
+
+
+def _within_limits(solve, path: JointPath, grid: PathGrid, v_max: np.ndarray,
+                   a_max: np.ndarray) -> tuple[np.ndarray, int, float]:
+    """``solve(k)`` (b on the grid within k times the limits, and its QP rounds) with the
+    largest k <= 1 whose answer stays within the limits between nodes as well: each round
+    tightens k by the overshoot the last answer showed."""
+    k, rounds = 1.0, 0
+    for _ in range(TIGHTENING_ROUNDS):
+        b, qp = solve(k)
+        rounds += qp
+        worst = dense_usage(path, grid, b, v_max, a_max).worst
+        if worst <= FEASIBLE:
+            return b, rounds, k
+        k /= worst * (1.0 + 1e-6)
+    raise RetimingFailed(f"the retimed motion still uses {worst:.6f} of a joint limit between "
+                         f"grid nodes after {TIGHTENING_ROUNDS} tightened solves")
 
 
 def _lap(timings: dict[str, float], name: str, since: float) -> float:

@@ -75,14 +75,13 @@ def parametrize(s: np.ndarray, b: np.ndarray, dwell: np.ndarray | None = None
                 ) -> PathParametrization:
     """Timing of the squared path speeds ``b`` [m^2/s^2] on nodes ``s`` [m].
 
-    Negative round-off in ``b`` is clipped to zero. Dwell is kept only at nodes where the
-    path is at rest (b = 0). Raises ``RetimingFailed`` if an interval would take forever
-    (zero speed at both of its ends).
+    Negative round-off in ``b`` is clipped to zero; a tiny positive b is a real (slow)
+    speed, kept as it is. Dwell is kept only at nodes where the path is at rest (b = 0).
+    Raises ``RetimingFailed`` if an interval would take forever (zero speed at both of its
+    ends).
     """
     s = np.asarray(s, dtype=float)
     b = np.maximum(np.asarray(b, dtype=float), 0.0)
-    scale = max(float(b.max()), 1e-300)
-    b = np.where(b <= 1e-14 * scale, 0.0, b)
     dwell = np.zeros(s.size) if dwell is None else np.where(b == 0.0, dwell, 0.0)
     ds = np.diff(s)
     v = np.sqrt(b)

@@ -5,6 +5,11 @@ TOPP-RA's forward pass takes, node after node, the largest b that can still be b
 by the end; on a fine grid that greedy profile is pointwise the highest any feasible
 parametrization reaches, so it is both the time-optimal answer and the envelope that shows
 where the limits bite.
+
+With one more constraint, b_i <= bd_i (never faster than the desired motion at the same point
+of the path, ``SpeedCap``), the same greedy pass gives the pointwise-largest feasible b under
+the desired one: the ``closest`` answer without its jerk term (see ``closest.py``). Both cost
+time linear in the grid's size, with nothing built per size.
 """
 
 from __future__ import annotations
@@ -78,23 +83,48 @@ def _constraints(velocity: tuple[float, ...], acceleration: tuple[float, ...]):
     )
 
 
+class SpeedCap(toppra.constraint.LinearConstraint):
+    """b_i = sdot(s_i)^2 <= cap_i [m^2/s^2] at the grid nodes, as a toppra constraint (a bound
+    on its x = sdot^2); the grid must be the one the instance is solved on."""
+
+    def __init__(self, cap: np.ndarray):
+        super().__init__()
+        self.cap = np.asarray(cap, dtype=float)
+        self._format_string = "    Path speed cap on the grid\n"
+
+    def get_dof(self) -> int:
+        return -1  # any path
+
+    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+        if np.shape(gridpoints) != self.cap.shape:
+            raise ValueError("SpeedCap: the cap is given on another grid")
+        xbound = np.column_stack([np.zeros_like(self.cap), self.cap])
+        return None, None, None, None, None, None, xbound
+
+
 def toppra_instance(path: JointPath, grid: PathGrid, velocity: np.ndarray,
-                    acceleration: np.ndarray) -> toppra.algorithm.TOPPRA:
+                    acceleration: np.ndarray, cap: np.ndarray | None = None
+                    ) -> toppra.algorithm.TOPPRA:
     """toppra's TOPPRA on ``grid`` under joint velocity [rad/s] and acceleration [rad/s^2]
-    limits, shape (n,) each, with the seidel solver (its exact 2-D LP)."""
-    constraints = _constraints(tuple(map(float, velocity)), tuple(map(float, acceleration)))
-    return toppra.algorithm.TOPPRA(list(constraints), _GridPath(path, grid),
+    limits, shape (n,) each, and b <= ``cap`` [m^2/s^2] on the nodes when given, with the
+    seidel solver (its exact 2-D LP)."""
+    constraints = list(_constraints(tuple(map(float, velocity)),
+                                    tuple(map(float, acceleration))))
+    if cap is not None:
+        constraints.append(SpeedCap(cap))
+    return toppra.algorithm.TOPPRA(constraints, _GridPath(path, grid),
                                    gridpoints=np.array(grid.s), solver_wrapper="seidel")
 
 
 def time_optimal(path: JointPath, grid: PathGrid, velocity: np.ndarray,
-                 acceleration: np.ndarray) -> np.ndarray:
-    """Time-optimal b = sdot^2 [m^2/s^2] on the grid nodes, from rest to rest, shape (N,).
+                 acceleration: np.ndarray, cap: np.ndarray | None = None) -> np.ndarray:
+    """Time-optimal b = sdot^2 [m^2/s^2] on the grid nodes, from rest to rest, shape (N,),
+    under b <= ``cap`` on the nodes when given.
 
     Raises ``RetimingFailed`` when toppra finds no parametrization (the path cannot be
     followed within the limits, e.g. through a singularity).
     """
-    instance = toppra_instance(path, grid, velocity, acceleration)
+    instance = toppra_instance(path, grid, velocity, acceleration, cap)
     _, sd, _ = instance.compute_parameterization(0.0, 0.0)
     if sd is None or not np.all(np.isfinite(sd)):
         code = instance.problem_data.return_code

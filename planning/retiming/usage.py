@@ -1,4 +1,13 @@
-"""How much of each joint limit a parametrization uses on the grid, and where the limits bind."""
+"""How much of each joint limit a parametrization uses, on the grid and between its nodes, and
+where the limits bind.
+
+The limits are enforced at the grid's nodes (``constraints.py``). Between two nodes the joint
+velocity |q'(s)| sdot(s) and acceleration q'(s) sddot + q''(s) sdot^2 are smooth but not
+linear (q' is quadratic on the spline's pieces, sdot^2 linear), so they can pass a limit by a
+few hundredths of a percent there. ``dense_usage`` evaluates them at ``INTERIOR`` points inside
+every interval as well: the retiming modes hold the limits on these points (tightening the
+limits they solve against when needed, see ``modes.py``).
+"""
 
 from __future__ import annotations
 
@@ -31,13 +40,53 @@ def limit_usage(grid: PathGrid, b: np.ndarray, velocity: VelocityLimit,
                       acceleration=rows.usage(b))
 
 
-def end_jumps(grid: PathGrid, b: np.ndarray, acceleration: np.ndarray,
-              control_rate: float) -> np.ndarray:
-    """|qdd| / limit of starting and of stopping, shape (2, n), for a motion that does not
-    start or end at rest: the controller changes the joint velocity q'(s) sdot from or to 0
-    within one control period. Zero for a rest-to-rest motion."""
-    speeds = np.sqrt(np.maximum(b[[0, -1]], 0.0))
-    return np.abs(grid.dq[[0, -1]]) * speeds[:, None] * control_rate / acceleration
+INTERIOR = (0.25, 0.5, 0.75)  # fractions of each interval where ``dense_usage`` also looks
+
+
+@dataclass(frozen=True)
+class DenseUsage:
+    """The largest |qd| / v_max and |qdd| / a_max per joint over the nodes and ``INTERIOR``
+    points of every interval, shape (n,) each, and where the worst of each is [m]."""
+
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    velocity_at: np.ndarray  # (n,) arc length of each joint's largest velocity use
+    acceleration_at: np.ndarray
+
+    @property
+    def worst(self) -> float:
+        return float(max(self.velocity.max(), self.acceleration.max()))
+
+
+def dense_usage(path, grid: PathGrid, b: np.ndarray, velocity: np.ndarray,
+                acceleration: np.ndarray) -> DenseUsage:
+    """Limit use of the parametrization b [m^2/s^2] on ``grid`` of ``path`` (a ``JointPath``)
+    at the nodes and inside every interval, against ``velocity`` [rad/s] and
+    ``acceleration`` [rad/s^2], shape (n,)."""
+    b = np.maximum(np.asarray(b, dtype=float), 0.0)
+    ds = grid.step
+    a = (b[1:] - b[:-1]) / (2.0 * ds)
+    frac = np.asarray(INTERIOR)
+    s_in = (grid.s[:-1, None] + ds[:, None] * frac).ravel()
+    b_in = (b[:-1, None] + (b[1:] - b[:-1])[:, None] * frac).ravel()
+    a_in = np.repeat(a, frac.size)
+    s_all = np.concatenate([grid.s, s_in])
+    b_all = np.concatenate([b, b_in])
+    dq = np.concatenate([grid.dq, path(s_in, 1)])
+    ddq_in = path(s_in, 2)
+    qd = np.abs(dq) * np.sqrt(b_all)[:, None] / velocity
+    # Each node on both sides, with the acceleration of the interval before and after it.
+    qdd = np.concatenate([
+        grid.dq[:-1] * a[:, None] + grid.ddq[:-1] * b[:-1, None],
+        grid.dq[1:] * a[:, None] + grid.ddq[1:] * b[1:, None],
+        dq[grid.size:] * a_in[:, None] + ddq_in * b_in[:, None],
+    ])
+    s_acc = np.concatenate([grid.s[:-1], grid.s[1:], s_in])
+    qdd = np.abs(qdd) / acceleration
+    iv, ia = qd.argmax(axis=0), qdd.argmax(axis=0)
+    columns = np.arange(qd.shape[1])
+    return DenseUsage(velocity=qd[iv, columns], acceleration=qdd[ia, columns],
+                      velocity_at=s_all[iv], acceleration_at=s_acc[ia])
 
 
 @dataclass(frozen=True)

@@ -253,6 +253,8 @@ def plan_json(result, source: str) -> dict:
             "time": result.desired.time.tolist(),
             "speed": result.desired.speed.tolist(),
             "scale": result.desired.scale,
+            "ramps": list(result.desired.ramps),
+            "resampled_from": result.desired.resampled_from,
         },
         "trajectory": {
             "joint_names": list(traj.joint_names),

@@ -127,7 +127,12 @@ def test_sampled_from_the_generative_model(sampler, capsys, style):
     data = json.loads(capsys.readouterr().out)
     expected = sampler.sample(style, 1, 3)[0]
     assert data["profile"]["dt"] == pytest.approx(expected.dt)
-    assert len(data["profile"]["speed"]) == expected.speed.size
+    # The sampled profile, brought to rest by one ramp sample at each end, scaled to the path.
+    speed = np.asarray(data["profile"]["speed"])
+    assert speed[0] == speed[-1] == 0.0
+    assert speed.size == expected.speed.size + 2
+    np.testing.assert_allclose(speed[1:-1] / data["profile"]["scale"], expected.speed, rtol=1e-12)
+    assert data["profile"]["ramps"][0] > 0 and data["profile"]["ramps"][1] > 0
     assert data["profile"]["source"] == f"generative model, {style}, seed 3"
 
 

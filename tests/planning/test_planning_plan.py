@@ -42,11 +42,11 @@ def test_a_cut_profile_says_where_and_which_joint(baxter_frontal):
     cuts = [w for w in result.warnings if w.startswith("the limits cut the profile between")]
     assert cuts, result.warnings
     names = "|".join(result.trajectory.joint_names)
-    pattern = rf"between t = (\d+\.\d\d) s and t = (\d+\.\d\d) s; joint ({names}) " \
+    pattern = rf"between t = (\d+\.\d\d\d) s and t = (\d+\.\d\d\d) s; joint ({names}) " \
               r"(velocity|acceleration)"
     match = re.search(pattern, cuts[0])
     assert match, cuts[0]
-    assert 0 <= float(match[1]) <= float(match[2]) <= result.duration
+    assert 0 <= float(match[1]) < float(match[2]) <= result.duration
     assert any(w.startswith("closest feasible profile: planned peak speed") for w in
                result.warnings)
     assert result.distortion.peak_speed_ratio < 1.0

@@ -18,6 +18,7 @@ from planning.retiming.constraints import AccelerationLimit, VelocityLimit
 from planning.retiming.grid import build_grid
 from planning.retiming.parametrization import parametrize
 from planning.retiming.time_optimal import time_optimal
+from planning.retiming.usage import dense_usage
 
 LIMIT_TOLERANCE = 0.01  # the issue's 1%
 LINE_TOLERANCE = 1e-3  # [m]
@@ -152,13 +153,15 @@ def test_closest_without_jerk_is_toppra_under_the_desired_speed(case):
             return None, None, None, None, None, None, np.column_stack([np.zeros_like(cap),
                                                                         cap])
 
-    b = _toppra(case, grid, extra=[DesiredSpeedCap()])
-    assert np.abs(result.parametrization.b - b).max() <= 1e-4 * cap.max()
+    b = _toppra(case, grid, extra=[DesiredSpeedCap()], factor=result.limit_factor)
+    assert np.abs(result.parametrization.b - b).max() <= 1e-9 * cap.max()
+    assert result.limit_factor >= 0.999
 
 
-def _toppra(case, grid, extra=()):
+def _toppra(case, grid, extra=(), factor=1.0):
+    """An independent TOPP-RA set-up on the same grid, with the limits times ``factor``."""
     limits = case.robot.limits
-    v, a = limits.velocity, limits.acceleration
+    v, a = factor * limits.velocity, factor * limits.acceleration
     constraints = [toppra.constraint.JointVelocityConstraint(np.column_stack([-v, v])),
                    toppra.constraint.JointAccelerationConstraint(np.column_stack([-a, a])),
                    *extra]
@@ -171,12 +174,16 @@ def _toppra(case, grid, extra=()):
 @pytest.mark.parametrize("style", STYLES)
 def test_time_optimal_matches_a_direct_toppra_computation(case, style):
     result = retime(case.joints, case.desired(case.profile(style)), "time_optimal")
-    b = _toppra(case, result.grid)
+    # The limits are tightened by at most a few hundredths of a percent, where the fastest
+    # motion on the nodes would pass a limit between them.
+    k = result.limit_factor
+    assert 0.999 <= k <= 1.0
+    b = _toppra(case, result.grid, factor=k)
     assert result.status is RetimeStatus.TIME_OPTIMAL
     assert np.abs(result.parametrization.b - b).max() <= 1e-9 * b.max()
     # toppra's own constant-acceleration trajectory takes the same time.
     limits = case.robot.limits
-    v, a = limits.velocity, limits.acceleration
+    v, a = k * limits.velocity, k * limits.acceleration
     instance = toppra.algorithm.TOPPRA(
         [toppra.constraint.JointVelocityConstraint(np.column_stack([-v, v])),
          toppra.constraint.JointAccelerationConstraint(np.column_stack([-a, a]))],
@@ -184,7 +191,8 @@ def test_time_optimal_matches_a_direct_toppra_computation(case, style):
         parametrizer="ParametrizeConstAccel")
     trajectory = instance.compute_trajectory(0.0, 0.0)
     assert result.duration == pytest.approx(trajectory.duration, rel=1e-6)
-    assert result.envelope.duration == pytest.approx(result.duration, rel=1e-12)
+    assert result.envelope.duration == pytest.approx(result.duration, rel=1e-3)
+    assert result.envelope.duration <= result.duration
 
 
 def test_scaled_slows_the_profile_uniformly_to_the_limits(case):
@@ -196,14 +204,11 @@ def test_scaled_slows_the_profile_uniformly_to_the_limits(case):
     t = result.trajectory.time
     assert np.allclose(result.trajectory.path_velocity, desired.speed_at(t / k) / k,
                        atol=1e-9 * desired.speed.max())
-    # The smallest factor: some joint limit is reached exactly on the grid.
-    joints = case.joints
-    grid = result.grid
-    b = result.parametrization.b
+    # The smallest factor: some joint limit is reached exactly, on a node or between nodes.
     limits = case.robot.limits
-    velocity = (np.abs(joints(grid.s, 1)) * np.sqrt(b)[:, None] / limits.velocity).max()
-    rows = AccelerationLimit(limits.acceleration).rows(grid)
-    assert max(velocity, rows.usage(b).max()) == pytest.approx(1.0, abs=1e-9)
+    use = dense_usage(case.joints, result.grid, result.parametrization.b, limits.velocity,
+                      limits.acceleration)
+    assert use.worst == pytest.approx(1.0, abs=1e-5) and use.worst <= 1.0
 
 
 def test_scaled_leaves_a_feasible_profile_alone(baxter_frontal):
@@ -268,15 +273,20 @@ def test_a_leading_rest_is_kept(baxter_frontal):
 
 
 def test_a_profile_that_does_not_start_at_rest_is_brought_to_rest(baxter_frontal):
+    """A ramp from rest at 2 peak / duration is added before the first sample; the plan is
+    the ramped profile, unchanged where it is feasible, and the warning says so."""
     case = baxter_frontal
     base = case.feasible_profile()
     speed = base.speed.copy()
     speed[0] = 0.05 * speed.max()
     profile = type(base)(dt=base.dt, speed=speed)
     result = plan(case.robot, case.plane, profile)
+    duration = base.dt * (speed.size - 1)
+    assert result.desired.ramps == (pytest.approx(0.05 * duration / 2), 0.0)
+    assert result.desired.duration == pytest.approx(duration * 1.025)
     assert result.trajectory.path_velocity[0] == 0.0
-    assert result.status is RetimeStatus.LIMITED
-    assert any("not at rest" in note for note in result.warnings)
+    assert result.status is RetimeStatus.UNCHANGED
+    assert any("brought to rest" in note for note in result.warnings)
     assert_within_limits(result.trajectory, case.robot)
 
 
@@ -289,21 +299,18 @@ def test_control_rate_sets_the_tick(baxter_frontal):
         assert np.allclose(np.diff(trajectory.time), 1.0 / rate)
 
 
-def test_speed_steps_at_the_ends_count_as_accelerations(baxter_frontal):
-    """A profile that ends moving must stop within one control period: ``exact`` reports it,
-    ``scaled`` slows down until even that step fits, and the trajectory stays within limits."""
+@pytest.mark.parametrize("mode", ["closest", "time_optimal", "scaled", "exact"])
+def test_no_mode_depends_on_the_control_rate(baxter_frontal, mode):
+    """A profile far from rest at both ends is ramped to rest before any mode sees it, so the
+    plan (its duration, its scale factor) is the same at every control rate."""
     case = baxter_frontal
     base = case.feasible_profile()
     speed = base.speed + 0.3 * base.speed.max()  # far from rest at both ends
-    profile = type(base)(dt=base.dt, speed=speed)
-    desired = case.desired(profile)
-    with pytest.raises(InfeasibleProfile) as raised:
-        retime(case.joints, desired, "exact")
-    assert raised.value.quantity == "acceleration"
-    assert raised.value.time in (0.0, pytest.approx(desired.duration))
-    scaled = retime(case.joints, desired, "scaled")
-    assert scaled.time_scale > 1.0
-    assert_within_limits(scaled.trajectory, case.robot)
-    closest = retime(case.joints, desired, "closest")
-    assert closest.trajectory.path_velocity[[0, -1]].tolist() == [0.0, 0.0]
-    assert_within_limits(closest.trajectory, case.robot)
+    desired = case.desired(type(base)(dt=base.dt, speed=speed))
+    plans = [retime(case.joints, desired, mode, control_rate=rate) for rate in (10, 100, 1000)]
+    assert len({p.duration for p in plans}) == 1
+    assert len({p.time_scale for p in plans}) == 1
+    for result in plans:
+        assert result.trajectory.path_velocity[[0, -1]].tolist() == [0.0, 0.0]
+    for result in plans[1:]:  # 10 Hz is too coarse for the finite-difference comparison
+        assert_within_limits(result.trajectory, case.robot)
