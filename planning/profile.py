@@ -17,7 +17,7 @@ Two things are done to a profile here, once, for every retiming mode:
 - **Resampled when long.** Planning costs grow with the number of samples; a profile of more
   than ``MAX_PLANNED_SAMPLES`` samples is resampled, linearly in time, onto that many samples
   over its own duration (``DesiredMotion.resampled_from`` says so). Every profile the shipped
-  generator draws, and a 20 s recording at 100 Hz, is planned as it is.
+  generator draws, and a 10 s recording at 100 Hz, is planned as it is.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ from robots.arrays import frozen
 MIN_SAMPLES = 3
 MAX_DURATION = 60.0  # [s]: a transport movement, not a day's work
 MIN_DT = 1e-4  # [s]
-MAX_PLANNED_SAMPLES = 2001  # longer profiles are resampled onto this many samples
+MAX_PLANNED_SAMPLES = 1001  # longer profiles are resampled onto this many samples
 RAMP_ACCELERATION = 2.0  # ramps to rest accelerate at this times peak / duration
 
 

@@ -26,7 +26,8 @@ profile's own*, so a jerky human profile is not smoothed for its own sake. Conse
 - without J (``jerk_weight`` = 0, the default) the feasible set under the cap has a largest
   element, pointwise (as in TOPP-RA), and it minimizes T whatever the weights: the answer is
   "the human profile clipped by the limits", which TOPP-RA with the extra bound
-  sdot(s) <= v_d(s) would also give (the tests check that). J > 0 trades a little speed for
+  sdot(s) <= v_d(s) also gives: ``retime`` computes it that way, in time linear in the grid,
+  and the tests check that this QP without J agrees. J > 0 trades a little speed for
   gentler entries into and exits from the cuts. The smoothed answer is kept at or above
   ``JERK_FLOOR`` times the unsmoothed b (two solves), so smoothing costs at most ~30% of the
   speed anywhere and never stalls the arm near rest, where the grid is dense and J's
@@ -42,9 +43,11 @@ little per iteration and costs whole extra solves when it misses one). Nodes the
 a hair under their cap b <= bd are then put at it when that keeps every row within its limit
 (an interior-point answer stays inside its bounds, which matters in time only near rest).
 
-The CasADi function is built once per problem size and cached (building it costs ~0.1 ms per
-interval, more than a solve); HPIPM keeps no state between calls, so a cached function
-answers exactly as a fresh one. (qpOASES, by contrast, hot-starts each call
+The CasADi function is built once per size bucket (64 to 1024 intervals, powers of two) and
+cached: building it costs time quadratic in its size, up to a few seconds at 1024, far more than
+a solve. HPIPM keeps no state between calls, so a cached function answers exactly as a fresh
+one. Without the jerk term (the default, and the service's only setting) ``closest`` needs no
+QP at all: it is TOPP-RA under the desired speed (``time_optimal.py``), linear in the grid. (qpOASES, by contrast, hot-starts each call
 from the previous call's active set, so its timings and answers depend on the call history,
 and a cold qpOASES solve of this problem costs 5 to 40 times HPIPM's.)
 """
@@ -56,7 +59,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from planning.errors import RetimingFailed
+from planning.errors import InvalidArgument, RetimingFailed
 from planning.retiming.constraints import AccelerationRows
 from planning.retiming.grid import PathGrid
 
@@ -124,8 +127,16 @@ class ClosestProblem:
 
 def build_closest(grid: PathGrid, desired_b: np.ndarray, velocity_bound: np.ndarray,
                   rows: AccelerationRows, jerk_weight: float = JERK_WEIGHT) -> ClosestProblem:
-    """The ``closest`` QP for the desired b [m^2/s^2] on ``grid`` (see the module docstring)."""
+    """The ``closest`` QP for the desired b [m^2/s^2] on ``grid`` (see the module docstring).
+
+    Raises ``InvalidArgument`` for a grid of more than ``MAX_QP_INTERVALS`` intervals.
+    """
     n_nodes = grid.size
+    if n_nodes - 1 > MAX_QP_INTERVALS:
+        raise InvalidArgument(
+            f"jerk_weight > 0 solves a QP on at most {MAX_QP_INTERVALS} grid intervals, and this "
+            f"profile on this path needs {n_nodes - 1}: use jerk_weight 0 (the default) or a "
+            f"profile of fewer samples")
     ds = grid.step
     length = float(grid.s[-1] - grid.s[0])
     bd = np.asarray(desired_b, dtype=float)
@@ -245,11 +256,15 @@ def _solve(problem: ClosestProblem, cap: float, node_scale: np.ndarray) -> tuple
     raise AssertionError("unreachable")
 
 
-_STAGE_BUCKETS = tuple(8 * k for k in range(1, 513))
+# Building a pattern costs time quadratic in its stages (CasADi's HPIPM interface): 0.06 s at
+# 64, 0.3 s at 256, 2.3-3.5 s at 1024 on the development machine. Powers of two bound the
+# builds to five per process; larger problems are refused (``build_closest``).
+_STAGE_BUCKETS = (64, 128, 256, 512, 1024)
+MAX_QP_INTERVALS = _STAGE_BUCKETS[-1]
 
 
 def _bucket(value: int, sizes: tuple[int, ...]) -> int:
-    return next((size for size in sizes if size >= value), value)
+    return next(size for size in sizes if size >= value)
 
 
 class _Pattern:

@@ -16,6 +16,7 @@ import argparse
 import csv
 import io
 import json
+import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -101,7 +102,7 @@ def run_plan(args: argparse.Namespace) -> int:
 
         plot_speeds(result, args.plot)
     if args.json:
-        print(json.dumps(plan_json(result, source), indent=1))
+        print(json.dumps(_strict(plan_json(result, source)), indent=1, allow_nan=False))
     else:
         print(summary(result, source))
         if args.plot is not None:
@@ -236,6 +237,17 @@ def tracking_lines(checked) -> list[str]:
     if m["limits_exceeded"]:
         lines.append(f"    joint range exceeded: {', '.join(m['limits_exceeded'])}")
     return lines
+
+
+def _strict(value):
+    """``value`` with every non-finite float as None: strict JSON has no NaN or Infinity."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _strict(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_strict(v) for v in value]
+    return value
 
 
 def plan_json(result, source: str) -> dict:
