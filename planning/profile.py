@@ -4,7 +4,13 @@ The duration is kept and the speeds are scaled so that the integral of speed ove
 the path length. ``planning`` does not import ``generative``: a profile is anything with a
 sample period ``dt`` [s] and a ``speed`` series [m/s] (``generative.SpeedProfile`` is one).
 
-Two things are done to a profile here, once, for every retiming mode:
+Three things are done to a profile here, once, for every retiming mode:
+
+- **Rest is rest.** Speeds below ``REST_SPEED`` (a ten-thousandth) of the peak are set to
+  zero: that is round-off (``sin(pi)``) or a noise floor, below anything an arm tracks (0.1
+  mm/s for a 1 m/s peak), and a crawl at 1e-30 m/s would otherwise be timed as a crawl, on grid
+  intervals too short for TOPP-RA's arithmetic. Consecutive samples at rest are a pause, whose
+  time the plan keeps (``retiming.grid``).
 
 - **Brought to rest.** A robot starts and ends a movement at rest, and the recorded human
   movements were cut where the hand's speed crossed 5% of its peak, so sampled profiles start
@@ -22,6 +28,7 @@ Two things are done to a profile here, once, for every retiming mode:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -35,6 +42,7 @@ MAX_DURATION = 60.0  # [s]: a transport movement, not a day's work
 MIN_DT = 1e-4  # [s]
 MAX_PLANNED_SAMPLES = 1001  # longer profiles are resampled onto this many samples
 RAMP_ACCELERATION = 2.0  # ramps to rest accelerate at this times peak / duration
+REST_SPEED = 1e-4  # speeds below this fraction of the peak are rest
 
 
 class Profile(Protocol):
@@ -115,11 +123,12 @@ def rescale(profile: Profile, length: float) -> DesiredMotion:
         time = np.linspace(0.0, duration, MAX_PLANNED_SAMPLES)
         speed = np.interp(time, np.arange(resampled_from) * dt, speed)
         dt = duration / (MAX_PLANNED_SAMPLES - 1)
+    speed = np.where(speed < REST_SPEED * speed.max(), 0.0, speed)
     time, speed, ramps = to_rest(time, speed)
     travelled = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(time))])
-    if travelled[-1] <= 1e-12:
+    scale = float(length) / float(travelled[-1]) if travelled[-1] > 0 else math.inf
+    if not math.isfinite(scale):
         raise InvalidArgument("profile speed is zero throughout: it covers no distance")
-    scale = float(length) / float(travelled[-1])
     arc = travelled * scale
     arc[-1] = float(length)  # exact, not up to round-off
     return DesiredMotion(
@@ -139,7 +148,8 @@ def to_rest(time: np.ndarray, speed: np.ndarray
     """``(time, speed, ramps)``: the profile with a linear ramp from rest before its first
     sample and to rest after its last one, where it is not at rest there (module docstring)."""
     duration = float(time[-1] - time[0])
-    acceleration = RAMP_ACCELERATION * float(speed.max()) / duration
+    peak = float(speed.max())
+    acceleration = RAMP_ACCELERATION * peak / duration
     lead = float(speed[0]) / acceleration
     tail = float(speed[-1]) / acceleration
     if lead > 0:

@@ -68,6 +68,7 @@ def sample_trajectory(path: JointPath, duration: float, position, velocity, acce
     count = int(np.ceil(duration * rate - 1e-9)) + 1
     time = np.arange(count) / rate
     moving = time < duration
+    moving[-1] = False  # the last tick ends the motion (within round-off of ``duration``)
     lo, hi = path.path_interval
     s = np.where(moving, np.clip(position(np.minimum(time, duration)), lo, hi), hi)
     sd = np.where(moving, velocity(np.minimum(time, duration)), 0.0)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import planning
+from planning.retiming import TRAJECTORY_TOLERANCE
 from planning.tracking import tangential_speed
 from service.problems import ProblemError
 from service.resources import Resources
@@ -186,7 +187,8 @@ def response_body(outcome: Outcome, request: TrajectoryRequest,
             joints=[JointUsage(joint=j, velocity_fraction=round(v, DIGITS),
                                acceleration_fraction=round(a, DIGITS))
                     for j, v, a in zip(d.joint_names, d.peak_velocity_fraction,
-                                       d.peak_acceleration_fraction, strict=True)]),
+                                       d.peak_acceleration_fraction, strict=True)],
+            limit_tolerance=TRAJECTORY_TOLERANCE),
         validation=validation,
         warnings=list(plan.warnings),
         timings={k: round(v, DIGITS) for k, v in outcome.timings.items()},

@@ -223,6 +223,10 @@ class Distortion(BaseModel):
     peak_speed_ratio: float = Field(description="planned over desired peak speed")
     duration_ratio: float = Field(description="planned over desired duration")
     joints: list[JointUsage]
+    limit_tolerance: float = Field(
+        description="relative amount by which a joint velocity or acceleration of the "
+                    "trajectory may exceed its limit: the limits are held exactly at the "
+                    "retiming's check points, and to this between them")
 
 
 class Tracking(BaseModel):

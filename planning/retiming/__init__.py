@@ -7,18 +7,36 @@ limits as constraints on b = sdot^2, the mapping to time, and one module per mod
 from planning.retiming.closest import JERK_WEIGHT, ClosestProblem, build_closest, solve_closest
 from planning.retiming.constraints import AccelerationLimit, AccelerationRows, VelocityLimit
 from planning.retiming.grid import DesiredOnGrid, PathGrid, build_grid
-from planning.retiming.modes import MODES, RetimeStatus, Retiming, check_mode, retime
+from planning.retiming.modes import (
+    LIMIT_TOLERANCE,
+    MODES,
+    TRAJECTORY_TOLERANCE,
+    RetimeStatus,
+    Retiming,
+    check_mode,
+    retime,
+)
 from planning.retiming.parametrization import PathParametrization, parametrize
 from planning.retiming.time_optimal import Envelope, time_optimal, toppra_instance
-from planning.retiming.usage import Binding, LimitUsage, bindings, limit_usage
+from planning.retiming.usage import (
+    Binding,
+    DenseUsage,
+    LimitUsage,
+    bindings,
+    dense_usage,
+    limit_usage,
+)
 
 __all__ = [
     "JERK_WEIGHT",
+    "LIMIT_TOLERANCE",
     "MODES",
+    "TRAJECTORY_TOLERANCE",
     "AccelerationLimit",
     "AccelerationRows",
     "Binding",
     "ClosestProblem",
+    "DenseUsage",
     "DesiredOnGrid",
     "Envelope",
     "LimitUsage",
@@ -31,6 +49,7 @@ __all__ = [
     "build_closest",
     "build_grid",
     "check_mode",
+    "dense_usage",
     "limit_usage",
     "parametrize",
     "retime",

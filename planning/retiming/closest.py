@@ -47,9 +47,10 @@ The CasADi function is built once per size bucket (64 to 1024 intervals, powers 
 cached: building it costs time quadratic in its size, up to a few seconds at 1024, far more than
 a solve. HPIPM keeps no state between calls, so a cached function answers exactly as a fresh
 one. Without the jerk term (the default, and the service's only setting) ``closest`` needs no
-QP at all: it is TOPP-RA under the desired speed (``time_optimal.py``), linear in the grid. (qpOASES, by contrast, hot-starts each call
-from the previous call's active set, so its timings and answers depend on the call history,
-and a cold qpOASES solve of this problem costs 5 to 40 times HPIPM's.)
+QP at all: it is TOPP-RA under the desired speed (``time_optimal.py``), linear in the grid.
+(qpOASES, by contrast, hot-starts each call from the previous call's active set, so its
+timings and answers depend on the call history, and a cold qpOASES solve of this problem costs
+5 to 40 times HPIPM's.)
 """
 
 from __future__ import annotations

@@ -13,9 +13,11 @@ The grid is the union of two sets of arc lengths:
   limits enforced at interval ends hold in between to a few hundredths of a percent.
 
 Desired samples closer than ``MERGE_DISTANCE`` (a stretch where the profile is at rest) are one
-node, and the time spent there is kept as that node's *dwell*. The distance is a picometre, far
-below anything a profile means but far above round-off: a slow profile keeps its near-rest
-samples as nodes, so no time is lost at its ends. The last stretch is the path's end exactly.
+node, and the time spent there is kept as that node's *dwell*. The distance, 1e-13 of the
+path's length, is far below what any moving sample travels (``profile.rescale`` sets speeds
+under a ten-thousandth of the peak to rest, so a moving sample covers ~1e-10 of the length or
+more even at 0.1 ms over 60 s) and above round-off: only true pauses merge, and no time is lost
+at the near-rest ends of a slow profile. The last stretch is the path's end exactly.
 """
 
 from __future__ import annotations
@@ -28,7 +30,7 @@ from planning.errors import InvalidArgument
 from planning.ik import JointPath
 from planning.profile import DesiredMotion
 
-MERGE_DISTANCE = 1e-12  # [m]: nodes closer than this are one point of the path
+MERGE_DISTANCE = 1e-13  # relative to the path's length: nodes closer are one point of it
 LENGTH_TOLERANCE = 1e-9  # relative: the desired motion must cover the joint path's length
 
 
@@ -83,7 +85,7 @@ def build_grid(path: JointPath, desired: DesiredMotion) -> tuple[PathGrid, Desir
 
     # Desired samples: one node per stretch of samples within MERGE_DISTANCE of each other;
     # the node keeps the last sample's speed (the one it leaves with) and the stretch's time.
-    new_node = np.concatenate([[True], np.diff(arc) > MERGE_DISTANCE])
+    new_node = np.concatenate([[True], np.diff(arc) > MERGE_DISTANCE * length])
     first = np.flatnonzero(new_node)
     last = np.concatenate([first[1:] - 1, [arc.size - 1]])
     sample_s = arc[first]
@@ -98,7 +100,7 @@ def build_grid(path: JointPath, desired: DesiredMotion) -> tuple[PathGrid, Desir
     where = np.searchsorted(sample_s, nodes)
     left = np.abs(nodes - sample_s[np.clip(where - 1, 0, sample_s.size - 1)])
     right = np.abs(sample_s[np.clip(where, 0, sample_s.size - 1)] - nodes)
-    extra = nodes[np.minimum(left, right) > MERGE_DISTANCE]
+    extra = nodes[np.minimum(left, right) > MERGE_DISTANCE * length]
 
     s = np.concatenate([sample_s, extra])
     order = np.argsort(s, kind="stable")

@@ -31,7 +31,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from planning.errors import InvalidArgument
+from planning.errors import InvalidArgument, RetimingFailed
 from planning.ik import JointPath
 from planning.profile import DesiredMotion
 from planning.retiming.closest import (
@@ -40,7 +40,6 @@ from planning.retiming.closest import (
     build_closest,
     solve_closest,
 )
-from planning.errors import RetimingFailed
 from planning.retiming.constraints import AccelerationLimit, VelocityLimit
 from planning.retiming.exact import check_exact
 from planning.retiming.grid import DesiredOnGrid, PathGrid, build_grid
@@ -52,6 +51,9 @@ from planning.trajectory import JointTrajectory, check_control_rate, sample_traj
 
 MODES = ("closest", "time_optimal", "scaled", "exact")
 LIMIT_TOLERANCE = 1e-6  # relative: limit use up to 1 + this counts as within the limits
+# ... on the checked points (nodes and ``usage.INTERIOR``); at any other instant, such as a
+# control tick, the motion is within this of every limit (worst measured: 9e-6, see README).
+TRAJECTORY_TOLERANCE = 1e-4
 FEASIBLE = 1.0 + LIMIT_TOLERANCE
 TIGHTENING_ROUNDS = 4  # solves against tightened limits before giving up
 

@@ -15,6 +15,7 @@ time linear in the grid's size, with nothing built per size.
 from __future__ import annotations
 
 import functools
+import itertools
 import logging
 from dataclasses import dataclass
 
@@ -27,6 +28,8 @@ from toppra.interpolator import AbstractGeometricPath
 from planning.errors import RetimingFailed
 from planning.ik import JointPath
 from planning.retiming.grid import PathGrid
+
+REST_CAP = 1e-14  # a cap below this fraction of the largest is rest (the profile's rest is 0)
 
 # toppra logs every solve at INFO; a planning request is not news.
 logging.getLogger("toppra").setLevel(logging.WARNING)
@@ -46,9 +49,9 @@ class Envelope:
 
 
 class _GridPath(AbstractGeometricPath):
-    """The joint path with its values on the grid already computed: toppra's constraints ask
-    for q'(s) and q''(s) on the grid again, and the spline evaluations cost more than the
-    rest of the setup."""
+    """The joint path (or a stretch of it) with its values on the grid already computed:
+    toppra's constraints ask for q'(s) and q''(s) on the grid again, and the spline
+    evaluations cost more than the rest of the setup."""
 
     def __init__(self, path: JointPath, grid: PathGrid):
         self._path = path
@@ -66,7 +69,8 @@ class _GridPath(AbstractGeometricPath):
 
     @property
     def path_interval(self) -> np.ndarray:
-        return np.asarray(self._path.path_interval, dtype=float)
+        # The grid's own ends: a stretch of the path between two pauses is a path of its own.
+        return np.array([self._grid.s[0], self._grid.s[-1]], dtype=float)
 
 
 @functools.lru_cache(maxsize=32)
@@ -121,9 +125,30 @@ def time_optimal(path: JointPath, grid: PathGrid, velocity: np.ndarray,
     """Time-optimal b = sdot^2 [m^2/s^2] on the grid nodes, from rest to rest, shape (N,),
     under b <= ``cap`` on the nodes when given.
 
+    Where the cap is zero inside the path (the desired motion pauses there) the motion stops:
+    each stretch between two such nodes is solved on its own, from rest to rest (toppra's
+    seidel solver cannot compute a controllable set that is a single point).
+
     Raises ``RetimingFailed`` when toppra finds no parametrization (the path cannot be
     followed within the limits, e.g. through a singularity).
     """
+    if cap is None:
+        return _time_optimal(path, grid, velocity, acceleration, None)
+    cap = np.asarray(cap, dtype=float)
+    rest = np.flatnonzero(cap <= REST_CAP * max(float(cap.max()), 1e-300))
+    stops = np.unique(np.concatenate([[0, grid.size - 1], rest]))
+    b = np.zeros(grid.size)
+    for first, last in itertools.pairwise(stops):
+        if last - first < 2:  # rest on both sides of one interval: ``parametrize`` says so
+            continue
+        part = slice(first, last + 1)
+        piece = PathGrid(s=grid.s[part], dq=grid.dq[part], ddq=grid.ddq[part])
+        b[part] = _time_optimal(path, piece, velocity, acceleration, cap[part])
+    return b
+
+
+def _time_optimal(path: JointPath, grid: PathGrid, velocity: np.ndarray,
+                  acceleration: np.ndarray, cap: np.ndarray | None) -> np.ndarray:
     instance = toppra_instance(path, grid, velocity, acceleration, cap)
     _, sd, _ = instance.compute_parameterization(0.0, 0.0)
     if sd is None or not np.all(np.isfinite(sd)):
