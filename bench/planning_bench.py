@@ -6,7 +6,8 @@ first ``closest`` solve of a fresh process (CasADi import and solver build).
 
 The profiles are synthetic (the tests' careful and not-careful shapes), so the figures do not
 depend on the generative model: "not careful" is too fast for the arm, so ``closest`` really
-solves its QP; "careful" is feasible, so ``closest`` returns it unchanged without solving.
+solves (TOPP-RA under the desired speed; the "QP" column is the jerk-free CasADi QP of the same
+problem, for comparison); "careful" is feasible, so ``closest`` returns it unchanged.
 """
 
 from __future__ import annotations
@@ -74,7 +75,7 @@ def bench_path(robot_name: str, plane: str, repeat: int) -> dict:
     path = cartesian_path(robot, plane)
     joints = joint_path(robot, path)
     fastest = retime(joints, rescale(minimum_jerk(1.0), path.length), "time_optimal").duration
-    fast = rescale(lognormal(fastest / 1.2), path.length)  # infeasible: the QP runs
+    fast = rescale(lognormal(fastest / 1.2), path.length)  # infeasible: closest solves
     slow = rescale(minimum_jerk(3.0 * fastest), path.length)  # feasible: returned as is
 
     limits = robot.limits
@@ -122,10 +123,10 @@ def main() -> None:
               f"{r['qp solve']:6.1f} {r['toppra solve']:8.1f} "
               f"{(r['qp solve'] + r['toppra solve']) / r['toppra solve']:6.2f} "
               f"{r['qp solve'] / r['toppra solve']:6.2f}")
-    print("closest: retime of a too-fast profile (QP solved); closest*: of a feasible one "
-          "(returned as is);\nratios: closest / time_optimal retime; on the same grid, "
-          "(TOPP-RA envelope + QP) / TOPP-RA, and ratio' = QP / TOPP-RA")
-    print(f"first closest retime in a fresh process (CasADi import, HPIPM build): "
+    print("closest: retime of a too-fast profile (TOPP-RA under the cap); closest*: of a "
+          "feasible one (returned as is);\nratios: closest / time_optimal retime; on the same "
+          "grid, (TOPP-RA envelope + QP) / TOPP-RA, and ratio' = QP / TOPP-RA")
+    print(f"first closest retime in a fresh process (imports, first TOPP-RA): "
           f"{cold_closest_ms():.0f} ms")
     print(f"load average now {os.getloadavg()[0]:.2f}")
 
