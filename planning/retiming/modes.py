@@ -14,11 +14,11 @@ reach at each point of the path: where the planned speed touches it, the limits 
 
 Limits hold between the grid's nodes too, checked at interior points of every interval
 (``usage.dense_usage``) to ``LIMIT_TOLERANCE``: ``closest`` and ``time_optimal`` solve against
-limits tightened by the measured overshoot between nodes when there is one (a few hundredths
-of a percent, ``Retiming.limit_factor``), ``scaled`` takes its factor from the dense use, and
-``exact`` rejects a profile that passes a limit anywhere. The desired motion starts and ends at
-rest (``profile.rescale`` brings it there), so no mode depends on the control rate except
-through the sampling itself.
+limits tightened by 0.1% (``FIRST_FACTOR``), and further by the overshoot between nodes they
+measure if that is not enough (``Retiming.limit_factor``); ``scaled`` takes its factor from
+the dense use, and ``exact`` rejects a profile that passes a limit anywhere. The desired
+motion starts and ends at rest (``profile.rescale`` brings it there), so no mode depends on
+the control rate except through the sampling itself.
 """
 
 from __future__ import annotations
@@ -56,6 +56,9 @@ LIMIT_TOLERANCE = 1e-6  # relative: limit use up to 1 + this counts as within th
 TRAJECTORY_TOLERANCE = 1e-4
 FEASIBLE = 1.0 + LIMIT_TOLERANCE
 TIGHTENING_ROUNDS = 4  # solves against tightened limits before giving up
+# The solves start from limits this much tightened: the overshoot between nodes measured on the
+# shipped paths is 2e-4 to 4e-4, so one solve usually holds, instead of a solve and a re-solve.
+FIRST_FACTOR = 0.999
 
 
 class RetimeStatus(enum.Enum):
@@ -135,7 +138,7 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
     a_max = np.asarray(limits.acceleration, dtype=float)
     clock = _lap(timings, "grid", clock)
 
-    fastest = time_optimal(path, grid, v_max, a_max)
+    fastest = time_optimal(path, grid, FIRST_FACTOR * v_max, FIRST_FACTOR * a_max)
     envelope = envelope_from(grid, fastest, parametrize(grid.s, fastest).duration)
     clock = _lap(timings, "envelope", clock)
 
@@ -156,7 +159,8 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
     else:
         def solve(k: float) -> tuple[np.ndarray, int]:
             if mode == "time_optimal":
-                plain = fastest if k == 1.0 else time_optimal(path, grid, k * v_max, k * a_max)
+                plain = (fastest if k == FIRST_FACTOR
+                         else time_optimal(path, grid, k * v_max, k * a_max))
                 return plain, 0
             if weight == 0.0:  # the pointwise-largest feasible b under the desired one
                 return time_optimal(path, grid, k * v_max, k * a_max, cap=wanted.b), 0
@@ -189,10 +193,10 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
 
 def _within_limits(solve, path: JointPath, grid: PathGrid, v_max: np.ndarray,
                    a_max: np.ndarray) -> tuple[np.ndarray, int, float]:
-    """``solve(k)`` (b on the grid within k times the limits, and its QP rounds) with the
-    largest k <= 1 whose answer stays within the limits between nodes as well: each round
-    tightens k by the overshoot the last answer showed."""
-    k, rounds = 1.0, 0
+    """``solve(k)`` (b on the grid within k times the limits, and its QP rounds) for the
+    first k from ``FIRST_FACTOR`` down whose answer stays within the limits between nodes as
+    well: each round tightens k by the overshoot the last answer showed."""
+    k, rounds = FIRST_FACTOR, 0
     for _ in range(TIGHTENING_ROUNDS):
         b, qp = solve(k)
         rounds += qp

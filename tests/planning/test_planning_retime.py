@@ -155,7 +155,7 @@ def test_closest_without_jerk_is_toppra_under_the_desired_speed(case):
 
     b = _toppra(case, grid, extra=[DesiredSpeedCap()], factor=result.limit_factor)
     assert np.abs(result.parametrization.b - b).max() <= 1e-9 * cap.max()
-    assert result.limit_factor >= 0.999
+    assert 0.998 <= result.limit_factor <= 0.999
 
 
 def _toppra(case, grid, extra=(), factor=1.0):
@@ -174,10 +174,10 @@ def _toppra(case, grid, extra=(), factor=1.0):
 @pytest.mark.parametrize("style", STYLES)
 def test_time_optimal_matches_a_direct_toppra_computation(case, style):
     result = retime(case.joints, case.desired(case.profile(style)), "time_optimal")
-    # The limits are tightened by at most a few hundredths of a percent, where the fastest
-    # motion on the nodes would pass a limit between them.
+    # The limits are tightened by 0.1% (modes.FIRST_FACTOR), and a hair more only where the
+    # fastest motion on the nodes would still pass a limit between them.
     k = result.limit_factor
-    assert 0.999 <= k <= 1.0
+    assert 0.998 <= k <= 0.999
     b = _toppra(case, result.grid, factor=k)
     assert result.status is RetimeStatus.TIME_OPTIMAL
     assert np.abs(result.parametrization.b - b).max() <= 1e-9 * b.max()
