@@ -209,3 +209,40 @@ def test_every_mode_is_sound_on_generated_profiles(drawn, robot, mode, rate):
     if not np.any(drawn.speed > 0) or drawn.dt < 1e-4:
         return
     check_plan(case_for(robot, "frontal"), drawn, mode, control_rate=rate)
+
+
+def test_gesto_plan_json_is_strict_json_for_a_constant_profile(tmp_path, capsys):
+    """Issue 12, item 7: ``--json`` printed ``"pearson": NaN`` for a constant-speed profile."""
+    import json
+
+    from service.cli import main
+
+    file = tmp_path / "constant.json"
+    file.write_text(json.dumps({"dt": 0.01, "speed": [0.3] * 201}))
+    assert main(["plan", "--profile", str(file), "--mode", "time_optimal", "--json"]) == 0
+
+    def refuse(constant):
+        raise AssertionError(f"{constant} in the JSON output")
+
+    data = json.loads(capsys.readouterr().out, parse_constant=refuse)
+    assert data["profile"]["ramps"] == [pytest.approx(1.0), pytest.approx(1.0)]
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_cut_warnings_are_never_zero_wide(robot):
+    """Issue 12, item 9: sampled profiles warned "between t = 0.00 s and t = 0.00 s"."""
+    import re
+
+    from planning import plan
+
+    spans = 0
+    for style, seed in (("careful", 0), ("not_careful", 1), ("not_careful", 3)):
+        result = plan(robot, "frontal", sampled(style, seed))
+        for warning in result.warnings:
+            match = re.match(r"the limits cut the profile between t = ([\d.]+) s and "
+                             r"t = ([\d.]+) s; (.*)", warning)
+            if match:
+                spans += 1
+                assert float(match[1]) < float(match[2]), warning
+                assert "no joint limit" not in match[3], warning
+    assert spans, "no profile was cut: the test says nothing"
