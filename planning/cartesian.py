@@ -15,6 +15,7 @@ from robots import Robot
 from robots.arrays import frozen
 
 MIN_LENGTH = 1e-3  # [m]: below this a "movement" is numerical noise
+MAX_LENGTH = 5.0  # [m]: farther than any arm here reaches (and the IK grid would not fit)
 
 
 class CartesianPath(AbstractGeometricPath):
@@ -73,9 +74,9 @@ def cartesian_path(robot: Robot, plane: str, length: float | None = None) -> Car
     if length is None:
         length = spec.length
     if isinstance(length, bool) or not isinstance(length, int | float) \
-            or not np.isfinite(length) or length < MIN_LENGTH:
-        raise InvalidArgument(f"length must be a finite number of at least {MIN_LENGTH} m, "
-                              f"got {length!r}")
+            or not np.isfinite(length) or not MIN_LENGTH <= length <= MAX_LENGTH:
+        raise InvalidArgument(f"length must be a finite number from {MIN_LENGTH} to "
+                              f"{MAX_LENGTH:g} m, got {length!r}")
     rotation = robot.fk(robot.start_configuration)[:3, :3]
     start = spec.center - 0.5 * float(length) * spec.direction
     return CartesianPath(start, spec.direction, float(length), rotation, plane=plane)

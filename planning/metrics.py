@@ -10,8 +10,11 @@ Two profiles of different durations need a common time base; two are reported:
 - ``pearson_normalized``: each profile over its own duration (t / T), so only the shape counts;
   a uniformly slowed copy scores 1.
 
-Peaks are compared on the same common clock (both profiles sampled at the same ticks), so an
-unchanged profile has a peak ratio of exactly 1.
+Peaks are the motions' own: the desired profile's largest sample, and the planned motion's
+largest path speed over its parametrization (``planned_peak``; the speed is piecewise linear
+in time, so that is its largest node speed). An unchanged profile has a peak ratio of exactly
+1 at any control rate, and a movement shorter than a control tick still has one (sampling both
+at the ticks found no peak at all there: a division by zero).
 """
 
 from __future__ import annotations
@@ -73,23 +76,27 @@ def common_time_speeds(desired: DesiredMotion, trajectory: JointTrajectory,
 
 
 def distortion(desired: DesiredMotion, trajectory: JointTrajectory, limits: JointLimits,
-               duration: float | None = None) -> Distortion:
+               duration: float | None = None, planned_peak: float | None = None) -> Distortion:
     """The metrics of the module docstring for ``trajectory`` planned after ``desired``.
 
     ``duration`` [s] is the planned motion's own duration (``Retiming.duration``); the
     trajectory's last tick, the first at or after it, is used when it is not given.
+    ``planned_peak`` [m/s] is the planned motion's own peak speed
+    (``Retiming.parametrization.sdot.max()``); the trajectory's largest sampled hand speed
+    when it is not given.
     """
     planned_duration = trajectory.duration if duration is None else float(duration)
     _, wanted, planned = common_time_speeds(desired, trajectory, planned_duration)
     u = np.linspace(0.0, 1.0, SHAPE_SAMPLES)
     shape_wanted = desired.speed_at(u * desired.duration)
     shape_planned = np.interp(u * planned_duration, trajectory.time, trajectory.hand_speed)
+    peak = float(trajectory.hand_speed.max()) if planned_peak is None else float(planned_peak)
     velocity = np.abs(trajectory.velocities).max(axis=0) / np.asarray(limits.velocity)
     acceleration = np.abs(trajectory.accelerations).max(axis=0) / np.asarray(limits.acceleration)
     return Distortion(
         pearson=pearson(wanted, planned),
         pearson_normalized=pearson(shape_wanted, shape_planned),
-        peak_speed_ratio=float(planned.max() / wanted.max()),
+        peak_speed_ratio=float(peak / float(desired.speed.max())),
         duration_ratio=planned_duration / desired.duration,
         joint_names=tuple(trajectory.joint_names),
         peak_velocity_fraction=tuple(float(v) for v in velocity),

@@ -16,6 +16,7 @@ import numpy as np
 
 from planning import validation
 from planning.cartesian import cartesian_path
+from planning.errors import InvalidArgument
 from planning.ik import joint_path
 from planning.metrics import Distortion, distortion
 from planning.profile import DesiredMotion, Profile, rescale
@@ -84,6 +85,12 @@ def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest"
     rate = check_control_rate(control_rate)
     if validate:
         repetitions = check_repetitions(repetitions)
+    if not isinstance(robot, Robot | str):
+        raise InvalidArgument(f"robot must be a robots.Robot or a robot's name, got "
+                              f"{type(robot).__name__}")
+    if not (hasattr(profile, "dt") and hasattr(profile, "speed")):
+        raise InvalidArgument(f"profile must have dt [s] and speed [m/s] (a SpeedProfile, or "
+                              f"any object with both), got {type(profile).__name__}")
     arm = get_robot(robot) if isinstance(robot, str) else robot
     timings: dict[str, float] = {}
     clock = time.perf_counter()
@@ -95,7 +102,8 @@ def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest"
     clock = _lap(timings, "ik", clock)
     retiming = retime(joints, desired, mode=mode, control_rate=rate)
     clock = _lap(timings, "retime", clock)
-    metrics = distortion(desired, retiming.trajectory, arm.limits, retiming.duration)
+    metrics = distortion(desired, retiming.trajectory, arm.limits, retiming.duration,
+                         float(retiming.parametrization.sdot.max()))
     _lap(timings, "metrics", clock)
     # retime's own split: its sampling at the control rate is reported as a stage of its own.
     timings["sampling"] = retiming.timings.get("sampling", 0.0)

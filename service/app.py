@@ -11,7 +11,7 @@ from fastapi_offline import FastAPIOffline
 
 from service import problems
 from service.middleware import BodySizeLimit
-from service.observability import metrics_response, observe
+from service.observability import configure_logging, metrics_response, observe
 from service.resources import Loader
 from service.routers import health, profiles, robots, trajectories
 from service.security import require_api_key
@@ -46,6 +46,7 @@ def _problem_media_types(schema: dict) -> dict:
 def create_app(settings: Settings | None = None, wait: bool = False) -> FastAPIOffline:
     """The app. Resources load in the background at start-up (``wait`` blocks until done)."""
     settings = settings or get_settings()
+    configure_logging(settings.log_level)
 
     @asynccontextmanager
     async def lifespan(app):

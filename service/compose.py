@@ -190,9 +190,19 @@ def response_body(outcome: Outcome, request: TrajectoryRequest,
                                        d.peak_acceleration_fraction, strict=True)],
             limit_tolerance=TRAJECTORY_TOLERANCE),
         validation=validation,
-        warnings=list(plan.warnings),
+        warnings=request_notes(request) + list(plan.warnings),
         timings={k: round(v, DIGITS) for k, v in outcome.timings.items()},
     )
+
+
+def request_notes(request: TrajectoryRequest) -> list[str]:
+    """What the response should say about the request itself."""
+    c = request.carefulness
+    if c is not None and 0.0 < c < 1.0:
+        nearer = "careful" if c >= 0.5 else "not careful"
+        return [f"carefulness {c:g} blends the two styles; the profile is labelled {nearer}, "
+                f"the nearer of them"]
+    return []
 
 
 def _finite(value: float) -> float | None:

@@ -1,4 +1,10 @@
-"""Prometheus metrics, request ids and structured access logs.
+"""Prometheus metrics, request ids and structured logs.
+
+Logs: every ``gesto.*`` logger writes one JSON object per line to standard output
+(``configure_logging``, called by ``create_app``): the access log one line per request
+(``gesto.access``: method, path, route, status, duration, request id, client, and the API key's
+identity, its position in ``GESTO_API_KEYS``, never the key), the service's own events
+(``gesto.service``: resources loaded, unhandled errors with their traceback).
 
 Metrics: request counts by route, method and status; request latency per route; the time of
 each computation stage (sampling, IK, retiming, simulation); requests in flight. With several
@@ -8,9 +14,11 @@ worker processes, prometheus_client's multiprocess mode (``PROMETHEUS_MULTIPROC_
 
 from __future__ import annotations
 
+import datetime
 import json
 import logging
 import os
+import sys
 import time
 import uuid
 
@@ -38,6 +46,31 @@ STAGES = Histogram("gesto_stage_seconds", "computation time per stage [s]", ["st
 IN_FLIGHT = Gauge("gesto_in_flight_requests", "requests being handled",
                   multiprocess_mode="livesum")
 STAGE_NAMES = ("sampling", "ik", "retime", "trajectory_sampling", "simulation")
+
+
+class JsonLines(logging.Formatter):
+    """One JSON object per record: time, level, logger, message, and the record's ``fields``."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        line = {"time": datetime.datetime.fromtimestamp(record.created, datetime.UTC)
+                .isoformat(timespec="milliseconds"),
+                "level": record.levelname.lower(), "logger": record.name,
+                "message": record.getMessage(), **getattr(record, "fields", {})}
+        if record.exc_info:
+            line["traceback"] = self.formatException(record.exc_info)
+        return json.dumps(line, default=str)
+
+
+def configure_logging(level: str = "info") -> None:
+    """``gesto.*`` loggers to standard output as JSON lines, at ``level``; idempotent."""
+    logger = logging.getLogger("gesto")
+    logger.setLevel(level.upper())
+    if not any(getattr(h, "_gesto", False) for h in logger.handlers):
+        handler = logging.StreamHandler(sys.stdout)
+        handler.setFormatter(JsonLines())
+        handler._gesto = True  # marks ours, so a second app adds no second one
+        logger.addHandler(handler)
+    logger.propagate = False  # one line per event, whatever the root logger does
 
 
 def observe_stages(timings: dict[str, float]) -> None:
@@ -79,10 +112,11 @@ async def observe(request: Request, call_next):
         route = _route_of(request)
         REQUESTS.labels(route, request.method, str(status)).inc()
         LATENCY.labels(route).observe(seconds)
-        access_log.info(json.dumps({
+        access_log.info("request", extra={"fields": {
             "request_id": request_id, "method": request.method, "path": request.url.path,
             "route": route, "status": status, "ms": round(seconds * 1000, 2),
             "client": request.client.host if request.client else None,
-        }))
+            "key": getattr(request.state, "key_id", None),
+        }})
     response.headers[REQUEST_ID] = request_id
     return response

@@ -8,6 +8,7 @@ problem that leaks nothing.
 from __future__ import annotations
 
 import logging
+import math
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
@@ -19,7 +20,9 @@ from generative import GenerativeError
 from planning import PlanningError
 
 PROBLEM_JSON = "application/problem+json"
+INVALID_REQUEST = "urn:gesto:problem:invalid-request"
 log = logging.getLogger("gesto.service")
+MAX_ECHO = 100  # characters of a rejected string value echoed back
 
 TITLES = {
     400: "Bad request",
@@ -37,11 +40,13 @@ TITLES = {
 class ProblemError(Exception):
     """Raise to answer with a problem of a given status."""
 
-    def __init__(self, status: int, detail: str, type_: str = "about:blank",
+    def __init__(self, status: int, detail: str, type_: str | None = None,
                  headers: dict[str, str] | None = None, **extra):
         self.status = status
         self.detail = detail
-        self.type = type_
+        # A request the server refuses by its own limits is as invalid as one the schema
+        # refuses: the same problem type.
+        self.type = type_ or (INVALID_REQUEST if status == 422 else "about:blank")
         self.headers = headers
         self.extra = extra
         super().__init__(detail)
@@ -81,6 +86,20 @@ def _location(loc) -> str:
     return out or "body"
 
 
+def _json_safe(value):
+    """A rejected scalar as strict JSON can carry it: NaN and the infinities as the names JSON
+    parsers accept for them (as a string), long strings cut; anything else null."""
+    if isinstance(value, bool | int):
+        return value
+    if isinstance(value, float):
+        if math.isfinite(value):
+            return value
+        return "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
+    if isinstance(value, str):
+        return value if len(value) <= MAX_ECHO else value[:MAX_ECHO] + "..."
+    return None
+
+
 def validation_detail(errors) -> tuple[str, list[dict]]:
     """One sentence naming each bad field and its value, and the list behind it."""
     items = []
@@ -88,8 +107,7 @@ def validation_detail(errors) -> tuple[str, list[dict]]:
         field = _location(error.get("loc", ()))
         value = error.get("input")
         message = error.get("msg", "invalid")
-        items.append({"field": field, "message": message,
-                      "value": value if isinstance(value, str | int | float | bool) else None})
+        items.append({"field": field, "message": message, "value": _json_safe(value)})
     sentences = []
     for item in items[:5]:
         shown = "" if item["value"] is None else f" (got {item['value']!r})"
@@ -107,7 +125,7 @@ def install(app: FastAPI) -> None:
     @app.exception_handler(RequestValidationError)
     async def _invalid(_: Request, error: RequestValidationError):
         detail, items = validation_detail(error.errors())
-        return problem_response(422, detail, "urn:gesto:problem:invalid-request", errors=items)
+        return problem_response(422, detail, INVALID_REQUEST, errors=items)
 
     @app.exception_handler(StarletteHTTPException)
     async def _http(_: Request, error: StarletteHTTPException):

@@ -12,8 +12,18 @@ Mode = Literal["closest", "time_optimal", "scaled", "exact"]
 TrajectoryFormat = Literal["columnar", "ros"]
 
 
+# The largest seed: every JSON parser (JavaScript's included) holds integers up to 2^53 - 1
+# exactly, so a generated client can send any seed the spec allows.
+MAX_SEED = 2**53 - 1
+MIN_DT = 1e-4  # [s], as planning.profile.MIN_DT
+MIN_LENGTH = 1e-3  # [m], as planning enforces
+
+
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    """Request bodies: no unknown fields, no NaN or infinity (JSON has neither; Python's
+    parser accepts both, and 1e309 becomes infinity)."""
+
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 # --- robots -------------------------------------------------------------------------------
@@ -66,13 +76,13 @@ class RobotDetail(BaseModel):
 class ProfileRequest(Strict):
     """Give ``style`` or ``carefulness`` (0 = not careful, 1 = careful), not both."""
 
-    model_config = ConfigDict(extra="forbid", json_schema_extra={
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, json_schema_extra={
         "examples": [{"style": "careful", "n": 3, "seed": 0}, {"carefulness": 0.5, "n": 1}]})
 
     style: Style | None = None
     carefulness: float | None = Field(None, ge=0.0, le=1.0)
     n: int = Field(1, ge=1, le=100, description="how many profiles")
-    seed: int = Field(0, ge=0, lt=2**63)
+    seed: int = Field(0, ge=0, le=MAX_SEED)
 
     @model_validator(mode="after")
     def _one_style(self):
@@ -85,7 +95,8 @@ class ProfileRequest(Strict):
 
 class Profile(BaseModel):
     dt: float = Field(description="sample period [s]")
-    style: Style
+    style: Style = Field(description="the style, or for a blend (carefulness strictly between "
+                                     "0 and 1) the nearer of the two")
     carefulness: float | None
     duration: float = Field(description="[s]")
     speed: list[float] = Field(description="hand speed [m/s], one value per dt")
@@ -102,7 +113,7 @@ class ProfileList(BaseModel):
 class UserProfile(Strict):
     """A speed series of your own: ``speed`` [m/s] sampled every ``dt`` [s]."""
 
-    dt: float = Field(gt=0, le=1.0, description="[s]")
+    dt: float = Field(ge=MIN_DT, le=1.0, description="[s]")
     speed: list[float] = Field(min_length=3, description="[m/s], non-negative")
 
     @field_validator("speed")
@@ -122,7 +133,8 @@ TRAJECTORY_EXAMPLE = {"robot": "baxter", "plane": "frontal", "style": "careful",
 class TrajectoryRequest(Strict):
     """One movement: which robot, plane and style (or your own profile), and how to plan it."""
 
-    model_config = ConfigDict(extra="forbid", populate_by_name=True, json_schema_extra={
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True,
+                              json_schema_extra={
         "examples": [
         TRAJECTORY_EXAMPLE,
         {"robot": "icub", "plane": "oblique", "carefulness": 0.3, "seed": 7,
@@ -138,10 +150,10 @@ class TrajectoryRequest(Strict):
     carefulness: float | None = Field(None, ge=0.0, le=1.0,
                                       description="sample a blended style, 0 to 1")
     profile: UserProfile | None = Field(None, description="use this speed profile instead")
-    seed: int = Field(0, ge=0, lt=2**63, description="sampling and simulation seed")
+    seed: int = Field(0, ge=0, le=MAX_SEED, description="sampling and simulation seed")
     mode: Mode = "closest"
     control_rate: float = Field(100.0, ge=10.0, le=1000.0, description="[Hz]")
-    length: float | None = Field(None, gt=0.0, le=5.0, description="path length [m]; the "
+    length: float | None = Field(None, ge=MIN_LENGTH, le=5.0, description="path length [m]; the "
                                  "plane's own if unset")
     validate_: bool = Field(True, alias="validate", description="simulate in MuJoCo")
     repetitions: int = Field(1, ge=1, le=20, description="simulated repetitions")

@@ -21,12 +21,14 @@ def presented_key(request: Request) -> str | None:
     return request.headers.get("x-api-key") or None
 
 
-def key_matches(presented: str, keys) -> bool:
-    """Constant-time comparison against every configured key (no early exit)."""
+def key_matches(presented: str, keys) -> int | None:
+    """The 1-based position of the matching key, or None; constant-time comparison against
+    every configured key (no early exit)."""
     given = presented.encode()
-    found = False
-    for key in keys:
-        found |= hmac.compare_digest(given, key.get_secret_value().encode())
+    found = None
+    for position, key in enumerate(keys, start=1):
+        if hmac.compare_digest(given, key.get_secret_value().encode()):
+            found = position
     return found
 
 
@@ -34,7 +36,10 @@ def require_api_key(request: Request, settings: Annotated[Settings, Depends(get_
     if not settings.api_keys:
         return
     presented = presented_key(request)
-    if presented is None or not key_matches(presented, settings.api_keys):
+    position = None if presented is None else key_matches(presented, settings.api_keys)
+    if position is not None:
+        request.state.key_id = f"key-{position}"  # the access log's identity, never the key
+    if position is None:
         what = "missing" if presented is None else "not valid"
         raise ProblemError(401, f"an API key is {what}: send 'Authorization: Bearer <key>' or "
                                 f"'X-API-Key: <key>'", "urn:gesto:problem:unauthorized",

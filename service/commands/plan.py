@@ -98,9 +98,14 @@ def run_plan(args: argparse.Namespace) -> int:
                            seed=args.seed, classifier=classifier,
                            style=getattr(profile, "style", None))
     if args.plot is not None:
+        from planning.errors import InvalidArgument
         from planning.figures import plot_speeds
 
-        plot_speeds(result, args.plot)
+        try:
+            plot_speeds(result, args.plot)
+        except OSError as error:
+            raise InvalidArgument(f"cannot write the figure to {args.plot}: "
+                                  f"{error.strerror or error}") from None
     if args.json:
         print(json.dumps(_strict(plan_json(result, source)), indent=1, allow_nan=False))
     else:
@@ -134,9 +139,12 @@ def read_profile(path: Path) -> FileProfile:
     from planning.profile import check_profile
 
     try:
-        text = Path(path).read_text()
+        text = Path(path).read_text(encoding="utf-8")
     except OSError as error:
         raise InvalidArgument(f"cannot read profile file {path}: {error.strerror}") from None
+    except UnicodeDecodeError as error:
+        raise InvalidArgument(f"profile file {path} is not UTF-8 text (byte {error.start}): "
+                              f"give a JSON or CSV file") from None
     if text.lstrip().startswith("{"):
         try:
             data = json.loads(text)

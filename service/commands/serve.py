@@ -37,10 +37,19 @@ def run_serve(args: argparse.Namespace) -> int:
         # /metrics then adds up every worker, not just the one that answers.
         import tempfile
 
-        os.environ["PROMETHEUS_MULTIPROC_DIR"] = tempfile.mkdtemp(prefix="gesto-metrics-")
-    uvicorn.run("service.app:create_app", factory=True, host=settings.host,
-                port=settings.port, workers=settings.workers, log_level=settings.log_level,
-                access_log=False)
+        created = tempfile.mkdtemp(prefix="gesto-metrics-")
+        os.environ["PROMETHEUS_MULTIPROC_DIR"] = created
+    else:
+        created = None
+    try:
+        uvicorn.run("service.app:create_app", factory=True, host=settings.host,
+                    port=settings.port, workers=settings.workers, log_level=settings.log_level,
+                    access_log=False)
+    finally:
+        if created is not None:  # the metrics files are this run's: nothing is left behind
+            import shutil
+
+            shutil.rmtree(created, ignore_errors=True)
     return 0
 
 

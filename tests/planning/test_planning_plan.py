@@ -73,11 +73,13 @@ def test_distortion_metrics_by_hand(baxter_frontal):
     trajectory = result.trajectory
     metrics = distortion(desired, trajectory, case.robot.limits, result.duration)
     assert metrics.duration_ratio == pytest.approx(result.duration / desired.duration)
-    # Both on one clock at the control rate, to the end of the longer motion.
-    end = max(desired.duration, result.duration)
-    t = np.arange(int(np.ceil(end * trajectory.control_rate - 1e-9)) + 1) / trajectory.control_rate
+    # Peaks are the motions' own: the largest sample of each when no planned peak is given.
     assert metrics.peak_speed_ratio == pytest.approx(trajectory.hand_speed.max()
-                                                     / desired.speed_at(t).max())
+                                                     / desired.speed.max())
+    exact = distortion(desired, trajectory, case.robot.limits, result.duration,
+                       float(result.parametrization.sdot.max()))
+    assert exact.peak_speed_ratio == pytest.approx(result.parametrization.sdot.max()
+                                                   / desired.speed.max(), rel=1e-12)
     velocity = np.abs(trajectory.velocities).max(axis=0) / case.robot.limits.velocity
     assert np.allclose(metrics.peak_velocity_fraction, velocity)
     assert 0.0 < metrics.pearson < metrics.pearson_normalized < 1.0

@@ -1,7 +1,5 @@
 """Readiness, API keys, the compute timeout and CORS: each its own app."""
 
-import logging
-
 import pytest
 from fastapi.testclient import TestClient
 
@@ -41,8 +39,7 @@ def keyed(model_path):
         yield c
 
 
-def test_api_keys_guard_v1_but_not_health(keyed, caplog):
-    caplog.set_level(logging.INFO)
+def test_api_keys_guard_v1_but_not_health(keyed):
     missing = keyed.get("/v1/robots")
     assert missing.status_code == 401
     assert missing.headers["www-authenticate"] == "Bearer"
@@ -54,8 +51,8 @@ def test_api_keys_guard_v1_but_not_health(keyed, caplog):
     assert keyed.get("/healthz").status_code == 200
     assert keyed.get("/readyz").status_code == 200
     assert keyed.post("/v1/trajectories", json=BASE).status_code == 401
-    # Keys are never logged, nor shown by the settings.
-    assert "k-one" not in caplog.text and "k-two" not in caplog.text
+    # Keys are never shown by the settings (nor logged: test_service_hardening reads a real
+    # server's output for that).
     assert "k-one" not in repr(Settings(api_keys="k-one"))
 
 
@@ -75,10 +72,3 @@ def test_cors_is_off_unless_configured(model_path):
             response = client.options("/v1/trajectories", headers=preflight)
             header = response.headers.get("access-control-allow-origin")
             assert (header == "https://lab.example") is allowed
-
-
-def test_access_log_lines_carry_the_request_id(client, caplog):
-    caplog.set_level(logging.INFO, logger="gesto.access")
-    client.get("/v1/robots", headers={"X-Request-ID": "trace-77"})
-    lines = [r.getMessage() for r in caplog.records if r.name == "gesto.access"]
-    assert any('"request_id": "trace-77"' in line and '"status": 200' in line for line in lines)

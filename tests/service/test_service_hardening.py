@@ -1,0 +1,140 @@
+"""Hardening (issue 13): hostile and careless inputs get problems, never a 500; responses keep
+their schema; logs are really written, by a real server process."""
+
+from __future__ import annotations
+
+import json
+
+import httpx
+import pytest
+
+from service.localserver import serve
+
+BASE = {"robot": "baxter", "plane": "frontal", "style": "careful", "validate": False}
+NON_FINITE = ["NaN", "Infinity", "-Infinity", "1e309"]
+
+
+def _post(client, path, text):
+    return client.post(path, content=text, headers={"content-type": "application/json"})
+
+
+@pytest.mark.parametrize("value", NON_FINITE)
+@pytest.mark.parametrize("field", ["carefulness", "length", "profile.dt", "profile.speed"])
+@pytest.mark.parametrize("path", ["/v1/trajectories", "/v1/trajectories/plot",
+                                  "/v1/trajectories/batch"])
+def test_non_finite_numbers_are_422_naming_the_field(client, value, field, path):
+    body = {"robot": "baxter", "plane": "frontal", "validate": False}
+    if field == "carefulness":
+        text = json.dumps(body)[:-1] + f', "carefulness": {value}}}'
+    elif field == "length":
+        text = json.dumps({**body, "style": "careful"})[:-1] + f', "length": {value}}}'
+    elif field == "profile.dt":
+        text = json.dumps(body)[:-1] + f', "profile": {{"dt": {value}, "speed": [0, 1, 0]}}}}'
+    else:
+        text = json.dumps(body)[:-1] + f', "profile": {{"dt": 0.01, "speed": [0, {value}, 0]}}}}'
+    if path.endswith("batch"):
+        text = f'{{"items": [{text}]}}'
+    response = _post(client, path, text)
+    assert response.status_code == 422, response.text
+    problem = response.json()  # strict JSON: the rejected value is named, not echoed as NaN
+    assert "finite" in problem["detail"] and field.split(".")[0] in problem["detail"]
+
+
+def test_non_finite_carefulness_for_profiles_is_422(client):
+    for value in NON_FINITE:
+        response = _post(client, "/v1/profiles", f'{{"carefulness": {value}}}')
+        assert response.status_code == 422 and "finite" in response.json()["detail"]
+
+
+def test_a_tiny_dt_is_422_not_500(client):
+    response = client.post("/v1/trajectories", json={
+        **{k: v for k, v in BASE.items() if k != "style"},
+        "profile": {"dt": 1e-300, "speed": [0.0, 1.0, 0.0]}})
+    assert response.status_code == 422
+    assert "profile.dt" in response.json()["detail"]
+
+
+def test_a_movement_shorter_than_a_control_tick_keeps_its_schema(client):
+    """31 samples at dt 0.0031667 s planned at 10 Hz: the peak ratio was null (0 / 0)."""
+    speed = [30 * t**2 * (1 - t) ** 2 for t in (i / 30 for i in range(31))]
+    response = client.post("/v1/trajectories", json={
+        "robot": "baxter", "plane": "frontal", "validate": False, "control_rate": 10,
+        "profile": {"dt": 0.0031667, "speed": speed}})
+    assert response.status_code == 200, response.text
+    ratio = response.json()["distortion"]["peak_speed_ratio"]
+    assert isinstance(ratio, float) and 0 < ratio <= 1.0 + 1e-9
+
+
+def test_a_real_server_writes_one_json_access_line_per_request(model_path, tmp_path):
+    """The access log is on the server's standard output, one JSON object per request, with
+    the key's identity and never the key; the service's own events are JSON lines too."""
+    log = tmp_path / "server.log"
+    env = {"GESTO_LOG_LEVEL": "info", "GESTO_API_KEYS": "k-one-secret,k-two-secret"}
+    with serve(model_path, env=env, log=log) as (url, _), \
+            httpx.Client(base_url=url, timeout=30) as http:
+        ok = http.get("/v1/robots", headers={"X-Request-ID": "trace-77",
+                                             "Authorization": "Bearer k-two-secret"})
+        denied = http.get("/v1/robots", headers={"X-Request-ID": "trace-78",
+                                                 "X-API-Key": "k-one-wrong"})
+        assert ok.status_code == 200 and denied.status_code == 401
+    text = log.read_text()
+    assert "k-one-secret" not in text and "k-two-secret" not in text and "wrong" not in text
+    lines = [json.loads(line) for line in text.splitlines() if line.startswith("{")]
+    access = {line["request_id"]: line for line in lines if line["logger"] == "gesto.access"}
+    assert access["trace-77"]["status"] == 200 and access["trace-77"]["key"] == "key-2"
+    assert access["trace-78"]["status"] == 401 and access["trace-78"]["key"] is None
+    for line in access.values():
+        assert {"method", "path", "route", "status", "ms", "client", "time"} <= set(line)
+    assert any(line["logger"] == "gesto.service" and "resources loaded" in line["message"]
+               for line in lines)
+
+
+def test_a_blended_carefulness_says_it_is_a_blend(client):
+    response = client.post("/v1/trajectories", json={
+        "robot": "baxter", "plane": "frontal", "carefulness": 0.5, "validate": False})
+    assert response.status_code == 200
+    assert response.json()["warnings"][0].startswith("carefulness 0.5 blends the two styles")
+
+
+def test_limits_of_the_server_are_invalid_request_problems_too(client):
+    response = client.post("/v1/trajectories", json={**BASE, "repetitions": 21})
+    assert response.status_code == 422
+    assert response.json()["type"] == "urn:gesto:problem:invalid-request"
+
+
+def test_the_cli_answers_with_messages_not_tracebacks(tmp_path, capsys):
+    from service.cli import main
+
+    assert main(["plan", "--style", "careful", "--length", "1e9"]) == 2
+    assert "length must be a finite number from 0.001 to 5 m" in capsys.readouterr().err
+    binary = tmp_path / "profile.csv"
+    binary.write_bytes(b"\xff\xfe\x00garbage")
+    assert main(["plan", "--profile", str(binary)]) == 2
+    assert "is not UTF-8 text" in capsys.readouterr().err
+    good = tmp_path / "profile.json"
+    good.write_text(json.dumps({"dt": 0.05, "speed": [0.0, 0.2, 0.5, 0.4, 0.1, 0.0]}))
+    assert main(["plan", "--profile", str(good), "--plot", "/no/such/dir/x.png"]) == 2
+    assert "cannot write the figure to /no/such/dir/x.png" in capsys.readouterr().err
+
+
+def test_the_python_api_names_a_wrong_argument():
+    import planning
+    from planning.errors import InvalidArgument
+
+    for args in (("baxter", "frontal", None), ("baxter", "frontal", [0.0, 1.0, 0.0]),
+                 (None, "frontal", None)):
+        with pytest.raises(InvalidArgument):
+            planning.plan(*args)
+
+    class Bell:
+        dt, speed = 0.05, [0.0, 0.5, 0.0]
+
+    with pytest.raises(InvalidArgument, match="length must be"):
+        planning.plan("baxter", "frontal", Bell(), length=1e9)
+
+
+def test_gesto_serve_leaves_no_metrics_folder_behind(model_path, tmp_path):
+    with serve(model_path, workers=2, env={"TMPDIR": str(tmp_path)}) as (url, _):
+        assert httpx.get(f"{url}/metrics", timeout=10).status_code == 200
+        assert list(tmp_path.glob("gesto-metrics-*")), "the test needs the folder to exist"
+    assert not list(tmp_path.glob("gesto-metrics-*"))
