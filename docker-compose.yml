@@ -8,7 +8,8 @@ services:
     image: gesto:0.1.0
     environment:
       GESTO_WORKERS: "2"
-      GESTO_API_KEYS: ${GESTO_API_KEYS:-}
+      # Required: the published port is public. Comma-separated keys.
+      GESTO_API_KEYS: ${GESTO_API_KEYS:?set GESTO_API_KEYS to one or more comma-separated API keys}
       GESTO_REQUEST_TIMEOUT: "120"
     expose:
       - "8000"
@@ -25,12 +26,13 @@ services:
       retries: 3
 
   lb:
-    image: nginx:1.27-alpine
+    image: nginx:1.28-alpine  # `resolve` in upstream blocks needs 1.27.3 or later
     ports:
       - "8080:80"
     volumes:
       - ./deploy/nginx/nginx.conf:/etc/nginx/nginx.conf:ro
       - ./deploy/nginx/gesto-proxy.conf:/etc/nginx/gesto-proxy.conf:ro
+      - ./deploy/nginx/gesto-server.conf:/etc/nginx/gesto-server.conf:ro
     depends_on:
       api:
         condition: service_healthy

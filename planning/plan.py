@@ -25,7 +25,7 @@ from planning.retiming.modes import check_mode
 from planning.tracking import Classifier
 from planning.trajectory import JointTrajectory, check_control_rate
 from planning.validation import Validation, check_repetitions
-from robots import Robot, get_robot
+from robots import Robot, cancellation, get_robot
 
 CUT = 0.01  # planned speed this far (relative) below the desired one counts as cut
 NEAR_REST = 0.05  # ... where the desired speed is above this fraction of its peak
@@ -98,10 +98,13 @@ def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest"
     path = cartesian_path(arm, plane, length)
     desired = rescale(profile, path.length)
     clock = _lap(timings, "path", clock)
+    cancellation.check()  # between stages: a cancelled request stops here (robots.cancellation)
     joints = joint_path(arm, path)
     clock = _lap(timings, "ik", clock)
+    cancellation.check()
     retiming = retime(joints, desired, mode=mode, control_rate=rate)
     clock = _lap(timings, "retime", clock)
+    cancellation.check()
     metrics = distortion(desired, retiming.trajectory, arm.limits, retiming.duration,
                          float(retiming.parametrization.sdot.max()))
     _lap(timings, "metrics", clock)

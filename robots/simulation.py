@@ -23,6 +23,7 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
+from robots import cancellation
 from robots.arrays import frozen
 from robots.controllers import controller_references
 from robots.errors import InvalidConfiguration, RobotError
@@ -156,10 +157,7 @@ def simulate_batch(robot: Robot, trajectory: Trajectory,
         states.append(state)
 
     started = clock.perf_counter()
-    state_out, sensors = mujoco.rollout.rollout(
-        models, [mujoco.MjData(nominal)], np.array(states),
-        np.broadcast_to(setpoints, (len(models), *setpoints.shape)).copy(),
-    )
+    state_out, sensors = _rollout(models, nominal, np.array(states), setpoints)
     wall = (clock.perf_counter() - started) / len(models)
 
     n = robot.dof
@@ -184,6 +182,27 @@ def simulate_batch(robot: Robot, trajectory: Trajectory,
             wall_time=wall,
         ))
     return executions
+
+
+ROLLOUT_CHUNK = 1000  # physics steps per roll-out call: a cancellation point every 2 s simulated
+
+
+def _rollout(models, nominal, states: np.ndarray, setpoints: np.ndarray):
+    """``mujoco.rollout`` over every model, in chunks of ``ROLLOUT_CHUNK`` steps, each chunk
+    starting from the last state of the one before, with a ``cancellation.check()`` between
+    chunks. Chunked and whole roll-outs give the same states (a test checks)."""
+    data = [mujoco.MjData(nominal)]
+    outputs, sensor_parts = [], []
+    initial = states
+    for start in range(0, setpoints.shape[0], ROLLOUT_CHUNK):
+        cancellation.check()
+        control = setpoints[start:start + ROLLOUT_CHUNK]
+        state_out, sensors = mujoco.rollout.rollout(
+            models, data, initial, np.broadcast_to(control, (len(models), *control.shape)).copy())
+        outputs.append(state_out)
+        sensor_parts.append(sensors)
+        initial = state_out[:, -1]
+    return np.concatenate(outputs, axis=1), np.concatenate(sensor_parts, axis=1)
 
 
 def _check(robot: Robot, trajectory: Trajectory) -> None:

@@ -10,6 +10,7 @@ from fastapi.routing import APIRoute
 from fastapi_offline import FastAPIOffline
 
 from service import problems
+from service.dependencies import Admission
 from service.middleware import BodySizeLimit
 from service.observability import configure_logging, metrics_response, observe
 from service.resources import Loader
@@ -65,6 +66,7 @@ def create_app(settings: Settings | None = None, wait: bool = False) -> FastAPIO
         generate_unique_id_function=operation_id,
     )
     app.state.settings = settings
+    app.state.admission = Admission(settings.compute_threads, settings.compute_queue)
     problems.install(app)
     app.include_router(health.router)
     for router in (robots.router, profiles.router, trajectories.router):

@@ -62,6 +62,7 @@ def serve(model_path: Path, port: int | None = None, workers: int = 1, env: dict
 
 
 PROXY = Path(__file__).parents[1] / "deploy" / "nginx" / "gesto-proxy.conf"
+SERVER = Path(__file__).parents[1] / "deploy" / "nginx" / "gesto-server.conf"
 
 
 def nginx_conf(tmp: Path, listen: int, upstreams: list[int]) -> Path:
@@ -92,6 +93,7 @@ http {{
     }}
     server {{
         listen 127.0.0.1:{listen};
+        include {SERVER};
         location / {{
             proxy_pass http://gesto;
             include {PROXY};

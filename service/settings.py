@@ -28,7 +28,16 @@ class Settings(BaseSettings):
     max_profiles: int = Field(100, ge=1, le=10_000, description="profiles in one request")
     max_duration: float = Field(10.0, gt=0, description="longest trajectory [s]")
     max_profile_samples: int = Field(10_000, ge=3, description="samples in a user profile")
-    request_timeout: float = Field(120.0, gt=0, description="compute time per request [s]")
+    request_timeout: float = Field(120.0, gt=0, description="compute time per request [s], "
+                                   "queueing included; past it the computation is stopped")
+    compute_threads: int = Field(2, ge=1, le=64, description="computations running at once, "
+                                 "per worker process")
+    compute_queue: int = Field(8, ge=0, le=1000, description="computations waiting for a "
+                               "thread, per worker process; beyond them: 503 Retry-After")
+    max_connections: int = Field(256, ge=1, description="open connections per worker process "
+                                 "(uvicorn limit_concurrency); beyond them: 503")
+    keep_alive: float = Field(5.0, gt=0, description="idle keep-alive connections are closed "
+                              "after this many seconds")
     api_keys: Annotated[list[SecretStr], NoDecode] = Field(
         default_factory=list, description="comma-separated keys; empty: no authentication")
     cors_origins: Annotated[list[str], NoDecode] = Field(

@@ -48,6 +48,7 @@ from planning.retiming.scaled import time_scale
 from planning.retiming.time_optimal import Envelope, envelope_from, time_optimal
 from planning.retiming.usage import Binding, bindings, dense_usage, limit_usage
 from planning.trajectory import JointTrajectory, check_control_rate, sample_trajectory
+from robots import cancellation
 
 MODES = ("closest", "time_optimal", "scaled", "exact")
 LIMIT_TOLERANCE = 1e-6  # relative: limit use up to 1 + this counts as within the limits
@@ -198,6 +199,7 @@ def _within_limits(solve, path: JointPath, grid: PathGrid, v_max: np.ndarray,
     well: each round tightens k by the overshoot the last answer showed."""
     k, rounds = FIRST_FACTOR, 0
     for _ in range(TIGHTENING_ROUNDS):
+        cancellation.check()
         b, qp = solve(k)
         rounds += qp
         worst = dense_usage(path, grid, b, v_max, a_max).worst

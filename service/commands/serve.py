@@ -44,7 +44,8 @@ def run_serve(args: argparse.Namespace) -> int:
     try:
         uvicorn.run("service.app:create_app", factory=True, host=settings.host,
                     port=settings.port, workers=settings.workers, log_level=settings.log_level,
-                    access_log=False)
+                    access_log=False, limit_concurrency=settings.max_connections,
+                    timeout_keep_alive=settings.keep_alive)
     finally:
         if created is not None:  # the metrics files are this run's: nothing is left behind
             import shutil

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 
 from service.dependencies import Ready, compute
 from service.observability import observe_stages
@@ -21,12 +21,13 @@ def profile_out(profile) -> Profile:
 
 @router.post("", response_model=ProfileList, name="sample_profiles",
              responses=problem_responses(400, 401, 413, 422, 503, 504))
-async def sample_profiles(request: ProfileRequest, resources: Ready) -> ProfileList:
+async def sample_profiles(request: ProfileRequest, resources: Ready,
+                          http: Request) -> ProfileList:
     """Sample ``n`` human-like hand speed profiles of a style; the same seed, the same ones."""
     limit = resources.settings.max_profiles
     if request.n > limit:
         raise ProblemError(422, f"n: at most {limit} profiles per request (got {request.n})")
-    return await compute(resources, _sample, resources, request)
+    return await compute(http, resources, _sample, resources, request)
 
 
 def _sample(resources, request: ProfileRequest) -> ProfileList:

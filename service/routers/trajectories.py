@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import io
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 from fastapi.responses import Response
 
+from robots import cancellation
 from service import compose
 from service.dependencies import Ready, compute
 from service.errors import domain_error_types
@@ -38,26 +39,29 @@ def _answer(resources, request: TrajectoryRequest) -> TrajectoryResponse:
 
 
 @router.post("", response_model=TrajectoryResponse, name="plan_trajectory", responses=ERRORS)
-async def plan_trajectory(request: TrajectoryRequest, resources: Ready) -> TrajectoryResponse:
+async def plan_trajectory(request: TrajectoryRequest, resources: Ready,
+                          http: Request) -> TrajectoryResponse:
     """Plan one movement: the profile, the joint trajectory, desired/planned/executed speeds,
     distortion and tracking metrics, warnings and the time each stage took."""
-    return await compute(resources, _answer, resources, request)
+    return await compute(http, resources, _answer, resources, request)
 
 
 @router.post("/batch", response_model=BatchResponse, name="plan_trajectories_batch",
              responses=problem_responses(400, 401, 413, 422, 503, 504))
-async def plan_trajectories_batch(batch: BatchRequest, resources: Ready) -> BatchResponse:
+async def plan_trajectories_batch(batch: BatchRequest, resources: Ready,
+                                  http: Request) -> BatchResponse:
     """Up to 50 requests in one call, answered in order; a failing item is reported in its
     place (as a problem) and does not fail the others."""
     limit = resources.settings.max_batch
     if len(batch.items) > limit:
         raise ProblemError(422, f"items: at most {limit} per batch (got {len(batch.items)})")
-    return await compute(resources, _batch, resources, batch)
+    return await compute(http, resources, _batch, resources, batch)
 
 
 def _batch(resources, batch: BatchRequest) -> BatchResponse:
     results = []
     for index, item in enumerate(batch.items):
+        cancellation.check()  # a batch stops between items once its request is given up
         try:
             results.append(BatchItem(index=index, ok=True, result=_answer(resources, item)))
         except ProblemError as error:
@@ -72,9 +76,10 @@ def _batch(resources, batch: BatchRequest) -> BatchResponse:
 @router.post("/plot", name="plot_trajectory", response_class=Response, responses={
     200: {"content": {"image/png": {}}, "description": "desired, planned, executed speed"},
     **ERRORS})
-async def plot_trajectory(request: TrajectoryRequest, resources: Ready) -> Response:
+async def plot_trajectory(request: TrajectoryRequest, resources: Ready,
+                          http: Request) -> Response:
     """The same request, answered with a PNG of desired, planned and executed hand speed."""
-    png = await compute(resources, _plot, resources, request)
+    png = await compute(http, resources, _plot, resources, request)
     return Response(png, media_type="image/png")
 
 

@@ -1,6 +1,7 @@
 """Deployment: the compose file's structure, and the same topology from local processes (two
 `gesto serve` instances behind Debian's nginx), surviving the loss of one instance."""
 
+import os
 import shutil
 import signal
 import subprocess
@@ -27,18 +28,27 @@ def test_compose_file_structure():
     assert lb["depends_on"]["api"]["condition"] == "service_healthy"
     assert "/healthz" in " ".join(lb["healthcheck"]["test"])
     mounts = {v.split(":")[0] for v in lb["volumes"]}
-    assert mounts == {"./deploy/nginx/nginx.conf", "./deploy/nginx/gesto-proxy.conf"}
+    assert mounts == {"./deploy/nginx/nginx.conf", "./deploy/nginx/gesto-proxy.conf",
+                      "./deploy/nginx/gesto-server.conf"}
     for mount in mounts:
         assert (ROOT / mount).is_file()
     nginx = (ROOT / "deploy" / "nginx" / "nginx.conf").read_text()
-    assert "server api:8000" in nginx and "include /etc/nginx/gesto-proxy.conf" in nginx
-    assert "non_idempotent" in PROXY.read_text()
+    assert "server api:8000 resolve" in nginx and "resolver 127.0.0.11" in nginx
+    assert "include /etc/nginx/gesto-proxy.conf" in nginx
+    assert "include /etc/nginx/gesto-server.conf" in nginx
+    # Retries only what no replica computed: never a timeout or a 504 (issue 13, item 3).
+    retry = next(line for line in PROXY.read_text().splitlines()
+                 if line.startswith("proxy_next_upstream "))
+    assert retry.split()[1:] == ["error", "http_502", "http_503", "non_idempotent;"]
+    # API keys are required by the compose deployment (issue 13, item 10).
+    assert ":?" in api["environment"]["GESTO_API_KEYS"]
     dockerfile = (ROOT / "Dockerfile").read_text()
     assert "USER gesto" in dockerfile and "HEALTHCHECK" in dockerfile
     assert "download.pytorch.org/whl/cpu torch==2.13.0" in dockerfile
     if shutil.which("docker") and subprocess.run(["docker", "compose", "version"],
                                                  capture_output=True).returncode == 0:
-        subprocess.run(["docker", "compose", "config", "--quiet"], cwd=ROOT, check=True)
+        subprocess.run(["docker", "compose", "config", "--quiet"], cwd=ROOT, check=True,
+                       env={**os.environ, "GESTO_API_KEYS": "test-key"})
 
 
 @pytest.mark.skipif(shutil.which("nginx") is None and not Path("/usr/sbin/nginx").exists(),
@@ -80,6 +90,99 @@ def test_local_topology_survives_killing_one_instance(model_path, tmp_path):
             lines = log.read_text().splitlines()
             assert sum(" /v1/trajectories 200 " in line for line in lines) >= 18
             assert second.poll() is None and second_url
+        finally:
+            proxy.terminate()
+            proxy.wait(10)
+
+
+HEAVY = {"robot": "baxter", "plane": "frontal", "style": "careful", "validate": True,
+         "repetitions": 20}
+NGINX = shutil.which("nginx") or "/usr/sbin/nginx"
+needs_nginx = pytest.mark.skipif(not Path(NGINX).exists(),
+                                 reason="nginx is not installed (make test installs it)")
+
+
+def _balanced(tmp_path, ports):
+    front = free_port()
+    conf = nginx_conf(tmp_path, front, ports)
+    proxy = subprocess.Popen([NGINX, "-c", str(conf), "-p", str(tmp_path), "-g",
+                              "daemon off;"], stderr=subprocess.PIPE)
+    url = f"http://127.0.0.1:{front}"
+    wait_ready(url, timeout=20)
+    return proxy, url
+
+
+def _in_parallel(url, bodies, timeout=90.0):
+    from concurrent.futures import ThreadPoolExecutor
+
+    def post(body):
+        with httpx.Client(base_url=url, timeout=timeout) as client:
+            started = time.monotonic()
+            response = client.post("/v1/trajectories", json=body)
+            return response, time.monotonic() - started
+
+    with ThreadPoolExecutor(len(bodies)) as pool:
+        return list(pool.map(post, bodies))
+
+
+@needs_nginx
+def test_killing_a_replica_mid_request_fails_no_request(model_path, tmp_path):
+    """Requests in flight on a replica that dies are retried on the other (nginx `error`)."""
+    ports = [free_port(), free_port()]
+    with serve(model_path, port=ports[0]) as (_, first), serve(model_path, port=ports[1]):
+        proxy, url = _balanced(tmp_path, ports)
+        try:
+            from concurrent.futures import ThreadPoolExecutor
+
+            body = {**HEAVY, "repetitions": 10}
+            with ThreadPoolExecutor(1) as pool:
+                answers = pool.submit(_in_parallel, url, [body] * 6)
+                time.sleep(0.5)  # every request admitted, some running on the first replica
+                first.send_signal(signal.SIGKILL)
+                results = answers.result()
+            assert [r.status_code for r, _ in results] == [200] * 6
+            log = (tmp_path / "access.log").read_text()
+            assert f":{ports[0]}" in log  # the dead replica had taken requests
+        finally:
+            proxy.terminate()
+            proxy.wait(10)
+
+
+@needs_nginx
+def test_a_saturated_replica_answers_503_and_recovers(model_path, tmp_path):
+    """One computation running and one queued per replica: the rest get 503 with Retry-After
+    at once (never another 5xx, never a hang), and latency is back to normal within 5 s."""
+    ports = [free_port(), free_port()]
+    env = {"GESTO_COMPUTE_THREADS": "1", "GESTO_COMPUTE_QUEUE": "1"}
+    with serve(model_path, port=ports[0], env=env), serve(model_path, port=ports[1], env=env):
+        proxy, url = _balanced(tmp_path, ports)
+        try:
+            light = {**HEAVY, "validate": False}
+            with httpx.Client(base_url=url, timeout=30) as client:
+                client.post("/v1/trajectories", json=light)
+                started = time.monotonic()
+                assert client.post("/v1/trajectories", json=light).status_code == 200
+                baseline = time.monotonic() - started
+            results = _in_parallel(url, [HEAVY] * 12)
+            statuses = [r.status_code for r, _ in results]
+            assert set(statuses) <= {200, 503}, statuses
+            assert statuses.count(503) >= 4 and statuses.count(200) >= 2, statuses
+            for response, seconds in results:
+                if response.status_code == 503:
+                    assert response.headers["retry-after"] == "1"
+                    assert response.json()["type"] == "urn:gesto:problem:busy"
+                    assert seconds < 5.0, f"a 503 took {seconds:.1f} s"
+            time.sleep(2.5)  # past the test balancer's fail_timeout (2 s)
+            with httpx.Client(base_url=url, timeout=30) as client:
+                deadline = time.monotonic() + 5.0
+                while True:
+                    started = time.monotonic()
+                    response = client.post("/v1/trajectories", json=light)
+                    seconds = time.monotonic() - started
+                    if response.status_code == 200 and seconds <= 3 * baseline + 0.1:
+                        break
+                    assert time.monotonic() < deadline, \
+                        f"still {seconds:.2f} s (baseline {baseline:.2f} s) after 5 s"
         finally:
             proxy.terminate()
             proxy.wait(10)

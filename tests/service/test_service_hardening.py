@@ -138,3 +138,49 @@ def test_gesto_serve_leaves_no_metrics_folder_behind(model_path, tmp_path):
         assert httpx.get(f"{url}/metrics", timeout=10).status_code == 200
         assert list(tmp_path.glob("gesto-metrics-*")), "the test needs the folder to exist"
     assert not list(tmp_path.glob("gesto-metrics-*"))
+
+
+def test_a_timed_out_computation_stops_within_a_second(model_path):
+    """Past its deadline a request is answered 504 and its computation stops (it is checked
+    between stages, items and roll-out chunks): the process is idle a second later."""
+    import time
+
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    from service.settings import Settings
+
+    settings = Settings(model_path=model_path, request_timeout=1.0)
+    heavy = {**BASE, "validate": True, "repetitions": 20}
+    with TestClient(create_app(settings, wait=True), raise_server_exceptions=False) as client:
+        started = time.monotonic()
+        response = client.post("/v1/trajectories/batch", json={"items": [heavy] * 50})
+        assert response.status_code == 504, response.text
+        assert time.monotonic() - started < 2.0
+        assert "was stopped" in response.json()["detail"]
+        time.sleep(1.0)
+        cpu = time.process_time()
+        time.sleep(1.0)
+        assert time.process_time() - cpu < 0.2, "the computation kept running after its 504"
+        # ... and the server is not left saturated: the next request is answered normally.
+        assert client.post("/v1/trajectories", json=BASE).status_code == 200
+
+
+def test_an_overloaded_worker_answers_503_with_retry_after(model_path):
+    from concurrent.futures import ThreadPoolExecutor
+
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    from service.settings import Settings
+
+    settings = Settings(model_path=model_path, compute_threads=1, compute_queue=0)
+    heavy = {**BASE, "validate": True, "repetitions": 20}
+    with TestClient(create_app(settings, wait=True), raise_server_exceptions=False) as client, \
+            ThreadPoolExecutor(4) as pool:
+        responses = list(pool.map(lambda _: client.post("/v1/trajectories", json=heavy),
+                                  range(4)))
+    statuses = sorted(r.status_code for r in responses)
+    assert statuses[0] == 200 and 503 in statuses, statuses
+    busy = next(r for r in responses if r.status_code == 503)
+    assert busy.headers["retry-after"] == "1" and busy.json()["type"] == "urn:gesto:problem:busy"
