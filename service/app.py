@@ -11,11 +11,11 @@ from fastapi_offline import FastAPIOffline
 
 from service import problems
 from service.dependencies import Admission
-from service.middleware import BodySizeLimit
+from service.middleware import RequestGate
 from service.observability import configure_logging, metrics_response, observe
 from service.resources import Loader
 from service.routers import health, profiles, robots, trajectories
-from service.security import require_api_key
+from service.security import api_key_header, bearer
 from service.settings import Settings, get_settings
 
 DESCRIPTION = """
@@ -44,6 +44,22 @@ def _problem_media_types(schema: dict) -> dict:
     return schema
 
 
+def _integer_bounds(node):
+    """FastAPI's spec model writes every bound as a float (9007199254740991.0); an integer's
+    bounds are integers, exact in the committed spec and in generated clients."""
+    if isinstance(node, dict):
+        if node.get("type") == "integer":
+            for key in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
+                if isinstance(node.get(key), float) and node[key].is_integer():
+                    node[key] = int(node[key])
+        for value in node.values():
+            _integer_bounds(value)
+    elif isinstance(node, list):
+        for value in node:
+            _integer_bounds(value)
+    return node
+
+
 def create_app(settings: Settings | None = None, wait: bool = False) -> FastAPIOffline:
     """The app. Resources load in the background at start-up (``wait`` blocks until done)."""
     settings = settings or get_settings()
@@ -70,23 +86,27 @@ def create_app(settings: Settings | None = None, wait: bool = False) -> FastAPIO
     problems.install(app)
     app.include_router(health.router)
     for router in (robots.router, profiles.router, trajectories.router):
-        app.include_router(router, dependencies=[Depends(require_api_key)])
+        # Declared for the spec; enforced by RequestGate before the body is parsed.
+        app.include_router(router, dependencies=[Depends(bearer), Depends(api_key_header)])
 
     @app.get("/metrics", include_in_schema=False)
     async def metrics():
         return metrics_response()
 
+    # Outermost last: CORS, then the access log and metrics (so every answer, a gate's 401 or
+    # 413 included, is logged), then the gate.
+    app.add_middleware(RequestGate, max_bytes=settings.max_body_bytes,
+                       api_keys=settings.api_keys)
     app.middleware("http")(observe)
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins,
                            allow_methods=["GET", "POST"], allow_headers=["*"])
-    app.add_middleware(BodySizeLimit, max_bytes=settings.max_body_bytes)
 
     default_openapi = app.openapi
 
     def openapi() -> dict:
         if app.openapi_schema is None:
-            app.openapi_schema = _problem_media_types(default_openapi())
+            app.openapi_schema = _integer_bounds(_problem_media_types(default_openapi()))
         return app.openapi_schema
 
     app.openapi = openapi

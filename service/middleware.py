@@ -1,52 +1,105 @@
-"""ASGI middleware: the request body size limit (413) comes before any parsing."""
+"""ASGI middleware: what a request must pass before any parsing, in this order.
+
+1. **Authentication** (``GESTO_API_KEYS``): a /v1 request without a valid key is answered 401
+   before its body is read, so a client learns it is not allowed before it learns its body
+   is wrong. The key's identity (its position in the list) goes to the access log.
+2. **Size**: a body over ``GESTO_MAX_BODY_BYTES``, declared or streamed (chunked), is 413.
+3. **Type and encoding**: a POST body must be JSON (``application/json`` or ``+json``): 415
+   otherwise, naming the type sent; and UTF-8: 400 otherwise, naming the byte.
+
+The body is read whole here (it is bounded) and handed on as one message.
+"""
 
 from __future__ import annotations
 
 import json
 
 from service.problems import PROBLEM_JSON, problem_body
+from service.security import key_matches
+
+JSON_TYPES = ("application/json",)
 
 
-class BodySizeLimit:
-    """Answers 413 problem+json when a body exceeds ``max_bytes``, declared or streamed."""
-
-    def __init__(self, app, max_bytes: int):
+class RequestGate:
+    def __init__(self, app, max_bytes: int, api_keys=()):
         self.app = app
         self.max_bytes = max_bytes
+        self.api_keys = list(api_keys)
 
     async def __call__(self, scope, receive, send):
         if scope["type"] != "http":
             return await self.app(scope, receive, send)
-        declared = dict(scope.get("headers") or []).get(b"content-length")
+        headers = {k.decode("latin-1").lower(): v.decode("latin-1")
+                   for k, v in scope.get("headers") or []}
+        if self.api_keys and scope["path"].startswith("/v1"):
+            position = _key_position(headers, self.api_keys)
+            if position is None:
+                what = "missing" if _presented(headers) is None else "not valid"
+                return await _problem(send, 401, f"an API key is {what}: send 'Authorization: "
+                                      f"Bearer <key>' or 'X-API-Key: <key>'",
+                                      "urn:gesto:problem:unauthorized",
+                                      [(b"www-authenticate", b"Bearer")])
+            scope.setdefault("state", {})["key_id"] = f"key-{position}"
+        if scope["method"] not in ("POST", "PUT", "PATCH"):
+            return await self.app(scope, receive, send)
+        declared = headers.get("content-length")
         if declared is not None and declared.isdigit() and int(declared) > self.max_bytes:
-            return await self._reject(send)
-        received = 0
-        too_large = False
-
-        async def limited_receive():
-            nonlocal received, too_large
+            return await _too_large(send, self.max_bytes)
+        media = headers.get("content-type", "").split(";")[0].strip().lower()
+        if scope["path"].startswith("/v1") and not (media in JSON_TYPES
+                                                    or media.endswith("+json")):
+            shown = media[:100] or "none"
+            return await _problem(send, 415, f"the request body must be JSON (Content-Type: "
+                                  f"application/json), got Content-Type {shown}",
+                                  "urn:gesto:problem:unsupported-media-type")
+        body = bytearray()
+        while True:
             message = await receive()
-            if message["type"] == "http.request":
-                received += len(message.get("body", b""))
-                if received > self.max_bytes:
-                    too_large = True
-                    raise _TooLarge
-            return message
-
+            if message["type"] == "http.disconnect":
+                return
+            body += message.get("body", b"")
+            if len(body) > self.max_bytes:
+                return await _too_large(send, self.max_bytes)
+            if not message.get("more_body", False):
+                break
         try:
-            await self.app(scope, limited_receive, send)
-        except _TooLarge:
-            await self._reject(send)
+            bytes(body).decode("utf-8")
+        except UnicodeDecodeError as error:
+            return await _problem(send, 400, f"the request body is not UTF-8 (byte "
+                                  f"{error.start}): JSON text must be", "urn:gesto:problem:"
+                                  "bad-encoding")
+        delivered = False
 
-    async def _reject(self, send):
-        body = json.dumps(problem_body(
-            413, f"the request body exceeds {self.max_bytes} bytes (GESTO_MAX_BODY_BYTES)",
-            "urn:gesto:problem:body-too-large")).encode()
-        await send({"type": "http.response.start", "status": 413,
-                    "headers": [(b"content-type", PROBLEM_JSON.encode()),
-                                (b"content-length", str(len(body)).encode())]})
-        await send({"type": "http.response.body", "body": body})
+        async def replay():
+            nonlocal delivered
+            if not delivered:
+                delivered = True
+                return {"type": "http.request", "body": bytes(body), "more_body": False}
+            return await receive()
+
+        return await self.app(scope, replay, send)
 
 
-class _TooLarge(Exception):
-    pass
+def _presented(headers: dict) -> str | None:
+    scheme, _, value = headers.get("authorization", "").partition(" ")
+    if scheme.lower() == "bearer" and value.strip():
+        return value.strip()
+    return headers.get("x-api-key") or None
+
+
+def _key_position(headers: dict, keys) -> int | None:
+    presented = _presented(headers)
+    return None if presented is None else key_matches(presented, keys)
+
+
+async def _too_large(send, max_bytes: int):
+    await _problem(send, 413, f"the request body exceeds {max_bytes} bytes "
+                   f"(GESTO_MAX_BODY_BYTES)", "urn:gesto:problem:body-too-large")
+
+
+async def _problem(send, status: int, detail: str, type_: str, headers=()):
+    body = json.dumps(problem_body(status, detail, type_)).encode()
+    await send({"type": "http.response.start", "status": status,
+                "headers": [(b"content-type", PROBLEM_JSON.encode()),
+                            (b"content-length", str(len(body)).encode()), *headers]})
+    await send({"type": "http.response.body", "body": body})

@@ -17,6 +17,14 @@ TrajectoryFormat = Literal["columnar", "ros"]
 MAX_SEED = 2**53 - 1
 MIN_DT = 1e-4  # [s], as planning.profile.MIN_DT
 MIN_LENGTH = 1e-3  # [m], as planning enforces
+NAME_LENGTH = 64  # characters of a robot or plane name
+
+
+def exactly_one_of(*fields: str) -> list[dict]:
+    """JSON Schema for "exactly one of ``fields`` is given and not null" (the validators'
+    rule), as a ``oneOf`` the spec carries."""
+    return [{"required": [name], "properties": {name: {"not": {"type": "null"}}}}
+            for name in fields]
 
 
 class Strict(BaseModel):
@@ -77,6 +85,7 @@ class ProfileRequest(Strict):
     """Give ``style`` or ``carefulness`` (0 = not careful, 1 = careful), not both."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, json_schema_extra={
+        "oneOf": exactly_one_of("style", "carefulness"),
         "examples": [{"style": "careful", "n": 3, "seed": 0}, {"carefulness": 0.5, "n": 1}]})
 
     style: Style | None = None
@@ -135,6 +144,7 @@ class TrajectoryRequest(Strict):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True,
                               json_schema_extra={
+        "oneOf": exactly_one_of("style", "carefulness", "profile"),
         "examples": [
         TRAJECTORY_EXAMPLE,
         {"robot": "icub", "plane": "oblique", "carefulness": 0.3, "seed": 7,
@@ -144,8 +154,8 @@ class TrajectoryRequest(Strict):
          "validate": False, "format": "ros"},
     ]})
 
-    robot: str = Field(description="a robot name, see GET /v1/robots")
-    plane: str = Field(description="frontal, sagittal or oblique")
+    robot: str = Field(max_length=NAME_LENGTH, description="a robot name, see GET /v1/robots")
+    plane: str = Field(max_length=NAME_LENGTH, description="frontal, sagittal or oblique")
     style: Style | None = Field(None, description="sample a profile of this style")
     carefulness: float | None = Field(None, ge=0.0, le=1.0,
                                       description="sample a blended style, 0 to 1")

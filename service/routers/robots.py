@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter
+from typing import Annotated
+
+from fastapi import APIRouter, Path
 
 import robots
 from service.commands.robots import describe
 from service.dependencies import Ready
-from service.schemas import RobotDetail, RobotList, RobotSummary, problem_responses
+from service.schemas import (
+    NAME_LENGTH,
+    RobotDetail,
+    RobotList,
+    RobotSummary,
+    problem_responses,
+)
 
 router = APIRouter(prefix="/v1/robots", tags=["robots"])
 
@@ -24,7 +32,8 @@ def list_robots(resources: Ready) -> RobotList:
 
 @router.get("/{name}", response_model=RobotDetail, name="get_robot",
             responses=problem_responses(401, 404, 422, 503))
-def get_robot(name: str, resources: Ready) -> RobotDetail:
+def get_robot(name: Annotated[str, Path(max_length=NAME_LENGTH)],
+              resources: Ready) -> RobotDetail:
     """One robot: joints with their limits, start configuration, planes, controller."""
     robot = resources.robots.get(name)
     if robot is None:

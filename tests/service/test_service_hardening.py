@@ -184,3 +184,83 @@ def test_an_overloaded_worker_answers_503_with_retry_after(model_path):
     assert statuses[0] == 200 and 503 in statuses, statuses
     busy = next(r for r in responses if r.status_code == 503)
     assert busy.headers["retry-after"] == "1" and busy.json()["type"] == "urn:gesto:problem:busy"
+
+
+def test_smaller_http_faults_get_their_own_status(client, settings):
+    big = settings.max_body_bytes + 1
+
+    def chunks():
+        for _ in range(big // 10_000 + 1):
+            yield b" " * 10_000
+
+    # A chunked body over the limit: 413, as a declared one.
+    streamed = client.post("/v1/trajectories", content=chunks(),
+                           headers={"content-type": "application/json"})
+    assert streamed.status_code == 413, streamed.text
+    assert streamed.json()["type"] == "urn:gesto:problem:body-too-large"
+    # Not UTF-8: 400 naming the byte.
+    bad = client.post("/v1/trajectories", content=b'{"robot": "\xff"}',
+                      headers={"content-type": "application/json"})
+    assert bad.status_code == 400 and "not UTF-8 (byte 11)" in bad.json()["detail"]
+    # Not JSON: 415 naming the type.
+    form = client.post("/v1/trajectories", content=b"robot=baxter",
+                       headers={"content-type": "application/x-www-form-urlencoded"})
+    assert form.status_code == 415
+    assert "application/x-www-form-urlencoded" in form.json()["detail"]
+    # A very long robot name is refused by its length and echoed cut.
+    name = "x" * 100_000
+    long = client.post("/v1/trajectories", json={**BASE, "robot": name})
+    assert long.status_code == 422 and len(long.text) < 2_000
+    path = client.get(f"/v1/robots/{'y' * 5_000}")
+    assert path.status_code == 422 and len(path.text) < 2_000
+
+
+def test_authentication_comes_before_the_body(model_path):
+    from fastapi.testclient import TestClient
+
+    from service.app import create_app
+    from service.settings import Settings
+
+    settings = Settings(model_path=model_path, api_keys="k-one")
+    with TestClient(create_app(settings, wait=True), raise_server_exceptions=False) as keyed:
+        response = keyed.post("/v1/trajectories", content=b"not json at all",
+                              headers={"content-type": "application/json"})
+        assert response.status_code == 401
+        assert response.headers["www-authenticate"] == "Bearer"
+        ok = keyed.post("/v1/trajectories", json=BASE, headers={"X-API-Key": "k-one"})
+        assert ok.status_code == 200
+
+
+def test_the_spec_states_auth_and_the_bounds_it_enforces():
+    from service.app import create_app
+
+    spec = create_app().openapi()
+    schemes = spec["components"]["securitySchemes"]
+    assert {s["type"] for s in schemes.values()} >= {"http", "apiKey"}
+    operation = spec["paths"]["/v1/trajectories"]["post"]
+    assert operation["security"], "the trajectories operation names no security scheme"
+    request = spec["components"]["schemas"]["TrajectoryRequest"]["properties"]
+    assert request["seed"]["maximum"] == 2**53 - 1 and isinstance(request["seed"]["maximum"],
+                                                                  int)
+    assert request["length"]["anyOf"][0]["minimum"] == 0.001
+    profile = spec["components"]["schemas"]["UserProfile"]["properties"]
+    assert profile["dt"]["minimum"] == 1e-4
+    text = json.dumps(spec)
+    assert "9.223372036854776e+18" not in text
+
+
+def test_the_spec_says_exactly_one_source_of_profile():
+    """Validated by jsonschema_rs (schemathesis's validator) against the served spec."""
+    import jsonschema_rs
+
+    from service.app import create_app
+
+    spec = create_app().openapi()
+    schema = {**spec["components"]["schemas"]["TrajectoryRequest"],
+              "components": spec["components"]}
+    validator = jsonschema_rs.validator_for(schema)
+    base = {"robot": "baxter", "plane": "frontal"}
+    assert validator.is_valid({**base, "style": "careful"})
+    assert validator.is_valid({**base, "carefulness": 0.5, "style": None})
+    assert not validator.is_valid(base)
+    assert not validator.is_valid({**base, "style": "careful", "carefulness": 0.5})
