@@ -80,16 +80,26 @@ class RequestGate:
         return await self.app(scope, replay, send)
 
 
-def _presented(headers: dict) -> str | None:
-    scheme, _, value = headers.get("authorization", "").partition(" ")
-    if scheme.lower() == "bearer" and value.strip():
-        return value.strip()
-    return headers.get("x-api-key") or None
+def _presented(headers: dict) -> list[str] | None:
+    """Every credential the request presents (an Authorization header that is not a bearer
+    key is presented, and invalid), or None when it presents none."""
+    found = []
+    if "authorization" in headers:
+        scheme, _, value = headers["authorization"].partition(" ")
+        found.append(value.strip() if scheme.lower() == "bearer" else "")
+    if "x-api-key" in headers:
+        found.append(headers["x-api-key"])
+    return found or None
 
 
 def _key_position(headers: dict, keys) -> int | None:
+    """The position of the presented key when every credential presented is valid (a
+    valid key beside an invalid one is refused); None otherwise."""
     presented = _presented(headers)
-    return None if presented is None else key_matches(presented, keys)
+    if presented is None:
+        return None
+    positions = [key_matches(value, keys) if value else None for value in presented]
+    return None if None in positions else positions[0]
 
 
 async def _too_large(send, max_bytes: int):

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
@@ -20,11 +20,20 @@ MIN_LENGTH = 1e-3  # [m], as planning enforces
 NAME_LENGTH = 64  # characters of a robot or plane name
 
 
-def exactly_one_of(*fields: str) -> list[dict]:
+def exactly_one_of(*fields: str) -> dict:
     """JSON Schema for "exactly one of ``fields`` is given and not null" (the validators'
-    rule), as a ``oneOf`` the spec carries."""
-    return [{"required": [name], "properties": {name: {"not": {"type": "null"}}}}
-            for name in fields]
+    rule): none of them all null or absent (``not``), and each one given makes the others
+    null or absent (``if``/``then``). Not a ``oneOf`` of partial schemas, which client
+    generators turn into a union of field-less models."""
+    def given(name):
+        return {"required": [name], "properties": {name: {"not": {"type": "null"}}}}
+
+    return {
+        "not": {"properties": {name: {"type": "null"} for name in fields}},
+        "allOf": [{"if": given(name), "then": {"properties": {
+            other: {"type": "null"} for other in fields if other != name}}}
+            for name in fields],
+    }
 
 
 class Strict(BaseModel):
@@ -85,7 +94,7 @@ class ProfileRequest(Strict):
     """Give ``style`` or ``carefulness`` (0 = not careful, 1 = careful), not both."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, json_schema_extra={
-        "oneOf": exactly_one_of("style", "carefulness"),
+        **exactly_one_of("style", "carefulness"),
         "examples": [{"style": "careful", "n": 3, "seed": 0}, {"carefulness": 0.5, "n": 1}]})
 
     style: Style | None = None
@@ -123,7 +132,8 @@ class UserProfile(Strict):
     """A speed series of your own: ``speed`` [m/s] sampled every ``dt`` [s]."""
 
     dt: float = Field(ge=MIN_DT, le=1.0, description="[s]")
-    speed: list[float] = Field(min_length=3, description="[m/s], non-negative")
+    speed: list[Annotated[float, Field(ge=0.0)]] = Field(min_length=3,
+                                                        description="[m/s], non-negative")
 
     @field_validator("speed")
     @classmethod
@@ -144,7 +154,7 @@ class TrajectoryRequest(Strict):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True,
                               json_schema_extra={
-        "oneOf": exactly_one_of("style", "carefulness", "profile"),
+        **exactly_one_of("style", "carefulness", "profile"),
         "examples": [
         TRAJECTORY_EXAMPLE,
         {"robot": "icub", "plane": "oblique", "carefulness": 0.3, "seed": 7,

@@ -15,9 +15,15 @@ from service.localserver import serve
 ROOT = Path(__file__).parents[2]
 
 
+KEY = "live-test-key"
+
+
 @pytest.fixture(scope="module")
 def live(model_path):
-    with serve(model_path, env={"GESTO_MAX_BODY_BYTES": "100000"}) as (url, _):
+    """A server with an API key: the spec declares its security schemes, and a fuzzer checks
+    that requests without (or with a wrong) key are refused."""
+    env = {"GESTO_MAX_BODY_BYTES": "100000", "GESTO_API_KEYS": KEY}
+    with serve(model_path, env=env) as (url, _):
         yield url
 
 
@@ -32,7 +38,7 @@ def test_generated_client_plans_a_trajectory(live, tmp_path):
         client_module = importlib.import_module("gesto_client")
         plan = importlib.import_module("gesto_client.api.trajectories.plan_trajectory")
         models = importlib.import_module("gesto_client.models")
-        client = client_module.Client(base_url=live, timeout=60.0)
+        client = client_module.AuthenticatedClient(base_url=live, token=KEY, timeout=60.0)
         request = models.TrajectoryRequest.from_dict(
             {"robot": "icub", "plane": "frontal", "style": "not_careful", "seed": 2,
              "repetitions": 2})
@@ -53,13 +59,16 @@ def test_generated_client_plans_a_trajectory(live, tmp_path):
 
 def test_fuzz_finds_no_server_error_and_no_spec_break(live, tmp_path):
     """schemathesis (its CLI: its pytest plugin does not run under this pytest) over every
-    operation: examples, coverage, fuzzing and stateful phases, seeded."""
+    operation with all of its checks (server errors, status codes, content types, response
+    schemas, negative data rejected, valid data accepted, authentication enforced, ...):
+    examples, coverage, fuzzing and stateful phases, seeded, no exceptions listed. A longer
+    run: bench/fuzz.py."""
     tool = Path(sys.executable).with_name("schemathesis")
-    checks = ("not_a_server_error,status_code_conformance,content_type_conformance,"
-              "response_schema_conformance")
     run = subprocess.run(
-        [str(tool), "run", f"{live}/openapi.json", "--checks", checks, "--max-examples", "12",
-         "--seed", "0", "--request-timeout", "60", "--report-dir", str(tmp_path)],
+        [str(tool), "run", f"{live}/openapi.json", "--checks", "all",
+         "--phases", "examples,coverage,fuzzing,stateful", "--max-examples", "12",
+         "--seed", "0", "--request-timeout", "60", "--report-dir", str(tmp_path),
+         "-H", f"X-API-Key: {KEY}"],
         capture_output=True, text=True, timeout=600, cwd=tmp_path)
     assert run.returncode == 0, run.stdout[-4000:]
     assert " passed" in run.stdout and "failures" not in run.stdout.split("SUMMARY")[-1]
@@ -68,7 +77,8 @@ def test_fuzz_finds_no_server_error_and_no_spec_break(live, tmp_path):
 def test_example_batch_script_writes_every_result(live, tmp_path):
     out = tmp_path / "results.jsonl"
     run = subprocess.run([sys.executable, str(ROOT / "examples" / "batch.py"), "--url", live,
-                          "--count", "6", "--batch", "4", "--out", str(out)],
+                          "--count", "6", "--batch", "4", "--out", str(out),
+                          "--api-key", KEY],
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr
     lines = [json.loads(line) for line in out.read_text().splitlines()]

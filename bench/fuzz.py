@@ -1,0 +1,40 @@
+"""A longer schemathesis run than the suite's: every check, every phase, more examples.
+
+    .venv/bin/python bench/fuzz.py [--max-examples 200] [--seed 0]
+
+Starts a real `gesto serve` (with an API key, so authentication is fuzzed too) on a free port
+and runs the schemathesis CLI against its spec; exits with schemathesis's status.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from generative.checkpoint import DEFAULT_CHECKPOINT
+from service.localserver import serve
+
+KEY = "fuzz-bench-key"
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--max-examples", type=int, default=200)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    tool = Path(sys.executable).with_name("schemathesis")
+    with serve(DEFAULT_CHECKPOINT, env={"GESTO_API_KEYS": KEY}) as (url, _), \
+            tempfile.TemporaryDirectory() as reports:
+        return subprocess.run(
+            [str(tool), "run", f"{url}/openapi.json", "--checks", "all",
+             "--phases", "examples,coverage,fuzzing,stateful",
+             "--max-examples", str(args.max_examples), "--seed", str(args.seed),
+             "--request-timeout", "120", "--report-dir", reports, "-H", f"X-API-Key: {KEY}"],
+            cwd=reports).returncode
+
+
+if __name__ == "__main__":
+    sys.exit(main())
