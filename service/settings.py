@@ -38,6 +38,9 @@ class Settings(BaseSettings):
                                  "(uvicorn limit_concurrency); beyond them: 503")
     keep_alive: float = Field(5.0, gt=0, description="idle keep-alive connections are closed "
                               "after this many seconds")
+    header_timeout: float = Field(10.0, gt=0, description="a connection that has not sent a "
+                                  "whole request head this many seconds after opening (or "
+                                  "after its last response) is closed")
     api_keys: Annotated[list[SecretStr], NoDecode] = Field(
         default_factory=list, description="comma-separated keys; empty: no authentication")
     cors_origins: Annotated[list[str], NoDecode] = Field(

@@ -25,6 +25,7 @@ def run_serve(args: argparse.Namespace) -> int:
 
     import uvicorn
 
+    from service.protocol import HeaderTimeoutH11Protocol
     from service.settings import Settings
 
     overrides = {k: v for k, v in (("host", args.host), ("port", args.port),
@@ -45,7 +46,7 @@ def run_serve(args: argparse.Namespace) -> int:
         uvicorn.run("service.app:create_app", factory=True, host=settings.host,
                     port=settings.port, workers=settings.workers, log_level=settings.log_level,
                     access_log=False, limit_concurrency=settings.max_connections,
-                    timeout_keep_alive=settings.keep_alive)
+                    timeout_keep_alive=settings.keep_alive, http=HeaderTimeoutH11Protocol)
     finally:
         if created is not None:  # the metrics files are this run's: nothing is left behind
             import shutil

@@ -264,3 +264,30 @@ def test_the_spec_says_exactly_one_source_of_profile():
     assert validator.is_valid({**base, "carefulness": 0.5, "style": None})
     assert not validator.is_valid(base)
     assert not validator.is_valid({**base, "style": "careful", "carefulness": 0.5})
+
+
+def test_silent_half_sent_and_idle_connections_are_closed(model_path):
+    """uvicorn alone would hold a connection that never sends its request head forever."""
+    import socket
+    import time
+
+    env = {"GESTO_HEADER_TIMEOUT": "1", "GESTO_KEEP_ALIVE": "1"}
+    with serve(model_path, env=env) as (url, _):
+        port = int(url.rsplit(":", 1)[1])
+
+        def closed_within(payload: bytes, seconds: float) -> bool:
+            with socket.create_connection(("127.0.0.1", port)) as connection:
+                connection.settimeout(seconds)
+                if payload:
+                    connection.sendall(payload)
+                started = time.monotonic()
+                try:
+                    while connection.recv(65536):  # a response first, if any, then EOF
+                        pass
+                except TimeoutError:
+                    return False
+                return time.monotonic() - started < seconds
+
+        assert closed_within(b"", 3.0)
+        assert closed_within(b"GET /healthz HTTP/1.1\r\nHost: x\r\n", 3.0)  # no blank line
+        assert closed_within(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n", 3.0)  # idle after
