@@ -8,6 +8,13 @@ time and resident memory of that process and its children every second and repor
 cores they used and the memory growth after warm-up.
 Each request is a validated trajectory (one MuJoCo repetition) unless ``--body FILE`` says
 otherwise; seeds vary so no two requests are the same.
+
+Soak mode, ``--soak`` (10 minutes measured unless ``--duration`` says otherwise): the same
+load, reported per ``--window`` seconds (default 60) as well: requests per second, p50 and p95
+latency and resident memory in each window, and the drift, last window over first, of the p50
+latency and of the memory.
+
+    .venv/bin/python bench/load.py --url http://127.0.0.1:8000 --concurrency 4 --soak --pid PID
 """
 
 from __future__ import annotations
@@ -17,6 +24,7 @@ import asyncio
 import json
 import os
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -68,7 +76,7 @@ def cpu_seconds(pid: int) -> float:
 async def run_load(url: str, concurrency: int, duration: float, warmup: float = 0.0,
                    body: dict | None = None, path: str = "/v1/trajectories",
                    pid: int | None = None, headers: dict | None = None,
-                   events: list | None = None) -> dict:
+                   events: list | None = None, window: float | None = None) -> dict:
     """The load run; ``events`` gets (time, status) of every request, for fault timelines."""
     body = body or DEFAULT_BODY
     started = time.monotonic()
@@ -77,6 +85,7 @@ async def run_load(url: str, concurrency: int, duration: float, warmup: float = 
     latencies: list[float] = []
     statuses: dict[str, int] = {}
     memory: list[tuple[float, int]] = []
+    timeline: list[tuple[float, float]] = []  # (start since warm-up, latency) of each 200
     counter = 0
 
     async def client_loop(worker: int):
@@ -98,6 +107,7 @@ async def run_load(url: str, concurrency: int, duration: float, warmup: float = 
                     statuses[status] = statuses.get(status, 0) + 1
                     if status == "200":
                         latencies.append(t1 - t0)
+                        timeline.append((t0 - started - warmup, t1 - t0))
 
     server_cpu: list[tuple[float, float]] = []
 
@@ -137,7 +147,34 @@ async def run_load(url: str, concurrency: int, duration: float, warmup: float = 
         result.update(rss_start_mb=after[0] / 2**20, rss_end_mb=after[-1] / 2**20,
                       rss_max_mb=max(after) / 2**20,
                       rss_growth=(max(after) - after[0]) / after[0])
+    if window:
+        result["windows"] = windows(timeline, memory, warmup, duration, window)
+        first, last = result["windows"][0], result["windows"][-1]
+        if first.get("p50_ms") and last.get("p50_ms"):
+            result["p50_drift"] = last["p50_ms"] / first["p50_ms"]
+        if first.get("rss_mb") and last.get("rss_mb"):
+            result["rss_drift"] = last["rss_mb"] / first["rss_mb"]
     return result
+
+
+def windows(timeline, memory, warmup: float, duration: float, window: float) -> list[dict]:
+    """Per-window requests per second, p50/p95 latency [ms] and the last memory sample [MB]."""
+    rows = []
+    start = 0.0
+    while start < duration - 1e-9:
+        end = min(start + window, duration)
+        taken = sorted(lat for t, lat in timeline if start <= t < end)
+        row = {"from_s": start, "to_s": end, "requests": len(taken),
+               "rps": len(taken) / (end - start)}
+        if taken:
+            row["p50_ms"] = 1000 * taken[len(taken) // 2]
+            row["p95_ms"] = 1000 * taken[min(len(taken) - 1, int(0.95 * len(taken)))]
+        samples = [m for t, m in memory if warmup + start <= t < warmup + end]
+        if samples:
+            row["rss_mb"] = samples[-1] / 2**20
+        rows.append(row)
+        start = end
+    return rows
 
 
 def main() -> None:
@@ -150,11 +187,17 @@ def main() -> None:
     parser.add_argument("--path", default="/v1/trajectories")
     parser.add_argument("--pid", type=int, default=None, help="server process to watch")
     parser.add_argument("--api-key", default=None)
+    parser.add_argument("--soak", action="store_true",
+                        help="report per window and the drift (10 minutes unless --duration)")
+    parser.add_argument("--window", type=float, default=60.0, help="soak window [s]")
     args = parser.parse_args()
+    if args.soak and "--duration" not in sys.argv:
+        args.duration = 600.0
     body = json.loads(args.body.read_text()) if args.body else None
     headers = {"Authorization": f"Bearer {args.api_key}"} if args.api_key else None
     result = asyncio.run(run_load(args.url, args.concurrency, args.duration, args.warmup, body,
-                                  args.path, args.pid, headers))
+                                  args.path, args.pid, headers,
+                                  window=args.window if args.soak else None))
     print(json.dumps(result, indent=2))
 
 

@@ -32,7 +32,7 @@ class Settings(BaseSettings):
                                    "queueing included; past it the computation is stopped")
     compute_threads: int = Field(2, ge=1, le=64, description="computations running at once, "
                                  "per worker process")
-    compute_queue: int = Field(8, ge=0, le=1000, description="computations waiting for a "
+    compute_queue: int = Field(32, ge=0, le=1000, description="computations waiting for a "
                                "thread, per worker process; beyond them: 503 Retry-After")
     max_connections: int = Field(256, ge=1, description="open connections per worker process "
                                  "(uvicorn limit_concurrency); beyond them: 503")

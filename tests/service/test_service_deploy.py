@@ -134,6 +134,10 @@ def test_killing_a_replica_mid_request_fails_no_request(model_path, tmp_path):
         try:
             from concurrent.futures import ThreadPoolExecutor
 
+            # The balancer keeps the operations' endpoints off its public side.
+            assert httpx.get(f"{url}/metrics", timeout=10).status_code == 404
+            assert httpx.get(f"{url}/docs", timeout=10).status_code == 404
+            assert httpx.get(f"{url}/openapi.json", timeout=10).status_code == 200
             body = {**HEAVY, "repetitions": 10}
             with ThreadPoolExecutor(1) as pool:
                 answers = pool.submit(_in_parallel, url, [body] * 6)
