@@ -16,9 +16,10 @@ from robots import UnknownPlane
 PROFILE = minimum_jerk(3.0)
 
 
-@pytest.mark.parametrize("length", [0.0, -0.3, math.nan, math.inf, 1e-6])
+@pytest.mark.parametrize("length", [0.0, -0.3, math.nan, math.inf, 1e-6, 5.01, 1e9])
 def test_bad_length(length):
-    with pytest.raises(InvalidArgument, match=r"^length must be a finite number of at least"):
+    with pytest.raises(InvalidArgument,
+                       match=r"^length must be a finite number from 0.001 to 5 m, got"):
         plan("baxter", "frontal", PROFILE, length=length)
 
 

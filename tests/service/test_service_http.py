@@ -121,7 +121,7 @@ def test_trajectory_ros_format_and_user_profile(client):
     ({"style": None}, 422, "exactly one of style, carefulness or profile"),
     ({"style": None, "profile": {"dt": 0.1, "speed": [0, 0.1, "NaN", 0]}}, 422, "speed"),
     ({"style": None, "profile": {"dt": 0.1, "speed": [0, -0.1, 0.2, 0]}}, 422,
-     "speed[1] is -0.1"),
+     "profile.speed[1]: Input should be greater than or equal to 0 (got -0.1)"),
     ({"style": None, "profile": {"dt": 0.1, "speed": []}}, 422, "speed"),
     ({"length": 3.0}, 422, "arc length"),
 ])
