@@ -19,7 +19,7 @@ from planning.cartesian import cartesian_path
 from planning.errors import InvalidArgument
 from planning.ik import joint_path
 from planning.metrics import Distortion, distortion
-from planning.profile import DesiredMotion, Profile, rescale
+from planning.profile import MAX_PLANNED_SAMPLES, DesiredMotion, Profile, rescale
 from planning.retiming import MODES, Binding, Envelope, RetimeStatus, Retiming, retime
 from planning.retiming.modes import check_mode
 from planning.tracking import Classifier
@@ -134,8 +134,8 @@ def plan_warnings(retiming: Retiming, desired: DesiredMotion, metrics: Distortio
     notes = []
     if desired.resampled_from is not None:
         notes.append(f"the profile's {desired.resampled_from} samples were resampled onto "
-                     f"{desired.time.size - (desired.ramps[0] > 0) - (desired.ramps[1] > 0)} "
-                     f"over its duration ({desired.dt * 1000:.3g} ms apart) for planning")
+                     f"{MAX_PLANNED_SAMPLES} over its duration ({desired.dt * 1000:.3g} ms "
+                     f"apart) for planning")
     lead, tail = desired.ramps
     if lead > 0 or tail > 0:
         what = "starts and ends" if lead > 0 and tail > 0 else "starts" if lead > 0 else "ends"

@@ -55,10 +55,6 @@ class Admission:
         return self._limiter
 
 
-def get_admission(request: Request) -> Admission:
-    return request.app.state.admission
-
-
 async def compute(request: Request, resources: Resources, function, *args):
     """Run CPU-heavy ``function(*args)`` in a worker thread, admitted (``Admission``), within
     the request timeout, and stoppable.
@@ -116,4 +112,3 @@ def _release(admission: Admission):
         if not task.cancelled():
             task.exception()  # retrieved: a cancelled computation's Cancelled is expected
     return done
-

@@ -12,9 +12,7 @@ The body is read whole here (it is bounded) and handed on as one message.
 
 from __future__ import annotations
 
-import json
-
-from service.problems import PROBLEM_JSON, problem_body
+from service.problems import problem_response
 from service.security import key_matches
 
 JSON_TYPES = ("application/json",)
@@ -35,23 +33,24 @@ class RequestGate:
             position = _key_position(headers, self.api_keys)
             if position is None:
                 what = "missing" if _presented(headers) is None else "not valid"
-                return await _problem(send, 401, f"an API key is {what}: send 'Authorization: "
-                                      f"Bearer <key>' or 'X-API-Key: <key>'",
-                                      "urn:gesto:problem:unauthorized",
-                                      [(b"www-authenticate", b"Bearer")])
+                return await problem_response(
+                    401, f"an API key is {what}: send 'Authorization: Bearer <key>' or "
+                    f"'X-API-Key: <key>'", "urn:gesto:problem:unauthorized",
+                    headers={"WWW-Authenticate": "Bearer"})(scope, receive, send)
             scope.setdefault("state", {})["key_id"] = f"key-{position}"
         if scope["method"] not in ("POST", "PUT", "PATCH"):
             return await self.app(scope, receive, send)
         declared = headers.get("content-length")
         if declared is not None and declared.isdigit() and int(declared) > self.max_bytes:
-            return await _too_large(send, self.max_bytes)
+            return await _too_large(self.max_bytes)(scope, receive, send)
         media = headers.get("content-type", "").split(";")[0].strip().lower()
         if scope["path"].startswith("/v1") and not (media in JSON_TYPES
                                                     or media.endswith("+json")):
             shown = media[:100] or "none"
-            return await _problem(send, 415, f"the request body must be JSON (Content-Type: "
-                                  f"application/json), got Content-Type {shown}",
-                                  "urn:gesto:problem:unsupported-media-type")
+            return await problem_response(
+                415, f"the request body must be JSON (Content-Type: application/json), got "
+                f"Content-Type {shown}", "urn:gesto:problem:unsupported-media-type",
+            )(scope, receive, send)
         body = bytearray()
         while True:
             message = await receive()
@@ -59,15 +58,15 @@ class RequestGate:
                 return
             body += message.get("body", b"")
             if len(body) > self.max_bytes:
-                return await _too_large(send, self.max_bytes)
+                return await _too_large(self.max_bytes)(scope, receive, send)
             if not message.get("more_body", False):
                 break
         try:
             bytes(body).decode("utf-8")
         except UnicodeDecodeError as error:
-            return await _problem(send, 400, f"the request body is not UTF-8 (byte "
-                                  f"{error.start}): JSON text must be", "urn:gesto:problem:"
-                                  "bad-encoding")
+            return await problem_response(
+                400, f"the request body is not UTF-8 (byte {error.start}): JSON text must be",
+                "urn:gesto:problem:bad-encoding")(scope, receive, send)
         delivered = False
 
         async def replay():
@@ -102,14 +101,6 @@ def _key_position(headers: dict, keys) -> int | None:
     return None if None in positions else positions[0]
 
 
-async def _too_large(send, max_bytes: int):
-    await _problem(send, 413, f"the request body exceeds {max_bytes} bytes "
-                   f"(GESTO_MAX_BODY_BYTES)", "urn:gesto:problem:body-too-large")
-
-
-async def _problem(send, status: int, detail: str, type_: str, headers=()):
-    body = json.dumps(problem_body(status, detail, type_)).encode()
-    await send({"type": "http.response.start", "status": status,
-                "headers": [(b"content-type", PROBLEM_JSON.encode()),
-                            (b"content-length", str(len(body)).encode()), *headers]})
-    await send({"type": "http.response.body", "body": body})
+def _too_large(max_bytes: int):
+    return problem_response(413, f"the request body exceeds {max_bytes} bytes "
+                            f"(GESTO_MAX_BODY_BYTES)", "urn:gesto:problem:body-too-large")

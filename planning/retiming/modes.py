@@ -46,7 +46,14 @@ from planning.retiming.grid import DesiredOnGrid, PathGrid, build_grid
 from planning.retiming.parametrization import PathParametrization, parametrize
 from planning.retiming.scaled import time_scale
 from planning.retiming.time_optimal import Envelope, envelope_from, time_optimal
-from planning.retiming.usage import Binding, bindings, dense_usage, limit_usage
+from planning.retiming.usage import (
+    Binding,
+    InteriorPoints,
+    bindings,
+    dense_usage,
+    interior_points,
+    limit_usage,
+)
 from planning.trajectory import JointTrajectory, check_control_rate, sample_trajectory
 from robots import cancellation
 
@@ -143,7 +150,8 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
     envelope = envelope_from(grid, fastest, parametrize(grid.s, fastest).duration)
     clock = _lap(timings, "envelope", clock)
 
-    wanted_use = dense_usage(path, grid, wanted.b, v_max, a_max)
+    inner = interior_points(path, grid)  # every limit check of this retiming shares them
+    wanted_use = dense_usage(path, grid, wanted.b, v_max, a_max, inner)
     scale, rounds, dwell, factor = 1.0, 0, wanted.dwell, 1.0
     if mode == "exact":
         check_exact(wanted_use, parametrize(grid.s, wanted.b, dwell), grid,
@@ -170,7 +178,7 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
             solution = solve_closest(problem, fastest)
             return solution.b, solution.rounds
 
-        b, rounds, factor = _within_limits(solve, path, grid, v_max, a_max)
+        b, rounds, factor = _within_limits(solve, path, grid, v_max, a_max, inner)
         if mode == "time_optimal":
             dwell, status = None, RetimeStatus.TIME_OPTIMAL
         else:
@@ -193,7 +201,7 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
 
 
 def _within_limits(solve, path: JointPath, grid: PathGrid, v_max: np.ndarray,
-                   a_max: np.ndarray) -> tuple[np.ndarray, int, float]:
+                   a_max: np.ndarray, inner: InteriorPoints) -> tuple[np.ndarray, int, float]:
     """``solve(k)`` (b on the grid within k times the limits, and its QP rounds) for the
     first k from ``FIRST_FACTOR`` down whose answer stays within the limits between nodes as
     well: each round tightens k by the overshoot the last answer showed."""
@@ -202,7 +210,7 @@ def _within_limits(solve, path: JointPath, grid: PathGrid, v_max: np.ndarray,
         cancellation.check()
         b, qp = solve(k)
         rounds += qp
-        worst = dense_usage(path, grid, b, v_max, a_max).worst
+        worst = dense_usage(path, grid, b, v_max, a_max, inner).worst
         if worst <= FEASIBLE:
             return b, rounds, k
         k /= worst * (1.0 + 1e-6)

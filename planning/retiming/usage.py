@@ -58,22 +58,38 @@ class DenseUsage:
         return float(max(self.velocity.max(), self.acceleration.max()))
 
 
+@dataclass(frozen=True)
+class InteriorPoints:
+    """The ``INTERIOR`` points of every interval of a grid [m] and the joint path's q'(s),
+    q''(s) there, shape (N - 1) * len(INTERIOR) (by n): they depend on the grid only, so one
+    retiming evaluates the spline there once for all its checks."""
+
+    s: np.ndarray
+    dq: np.ndarray
+    ddq: np.ndarray
+
+
+def interior_points(path, grid: PathGrid) -> InteriorPoints:
+    s = (grid.s[:-1, None] + grid.step[:, None] * np.asarray(INTERIOR)).ravel()
+    return InteriorPoints(s=s, dq=path(s, 1), ddq=path(s, 2))
+
+
 def dense_usage(path, grid: PathGrid, b: np.ndarray, velocity: np.ndarray,
-                acceleration: np.ndarray) -> DenseUsage:
+                acceleration: np.ndarray, inner: InteriorPoints | None = None) -> DenseUsage:
     """Limit use of the parametrization b [m^2/s^2] on ``grid`` of ``path`` (a ``JointPath``)
     at the nodes and inside every interval, against ``velocity`` [rad/s] and
-    ``acceleration`` [rad/s^2], shape (n,)."""
+    ``acceleration`` [rad/s^2], shape (n,). ``inner`` is ``interior_points(path, grid)``,
+    computed here when not given."""
+    inner = inner or interior_points(path, grid)
     b = np.maximum(np.asarray(b, dtype=float), 0.0)
-    ds = grid.step
-    a = (b[1:] - b[:-1]) / (2.0 * ds)
+    a = (b[1:] - b[:-1]) / (2.0 * grid.step)
     frac = np.asarray(INTERIOR)
-    s_in = (grid.s[:-1, None] + ds[:, None] * frac).ravel()
+    s_in, ddq_in = inner.s, inner.ddq
     b_in = (b[:-1, None] + (b[1:] - b[:-1])[:, None] * frac).ravel()
     a_in = np.repeat(a, frac.size)
     s_all = np.concatenate([grid.s, s_in])
     b_all = np.concatenate([b, b_in])
-    dq = np.concatenate([grid.dq, path(s_in, 1)])
-    ddq_in = path(s_in, 2)
+    dq = np.concatenate([grid.dq, inner.dq])
     qd = np.abs(dq) * np.sqrt(b_all)[:, None] / velocity
     # Each node on both sides, with the acceleration of the interval before and after it.
     qdd = np.concatenate([
