@@ -6,6 +6,17 @@ position by construction, locked joints are already folded into the link inertia
 the COLLADA meshes MuJoCo cannot read never come in. Links are drawn as capsules between
 joint origins; they have no mass (inertias come from the URDF) and no contacts (the tracking
 simulation does not need self-collision).
+
+A series-elastic joint (a spec joint with ``spring``) is two degrees of freedom: the link's
+hinge, and a motor body of its own (the rotor, inertia ``armature``, with the gearbox's
+damping and friction) joined to it by a torsional spring, a fixed tendon ``q_link -
+q_motor`` with the spring's stiffness and damping. The servo and the torque feed-forward act
+on the motor; the link moves only through the spring. Motor bodies hang from the world on
+their own (the reduced flexible-joint model of Spong, 1987: the rotor's gyroscopic coupling
+to the link is left out), after the chain, so ``qpos[:n]`` are the link angles and
+``qpos[n:]`` the motor angles. Actuators: n servos (named as the joints), then, when any
+joint is elastic, n torque feed-forward motors (``<joint>_feed_forward``) on the same joints
+as the servos.
 """
 
 from __future__ import annotations
@@ -67,14 +78,16 @@ def build_mujoco_model(robot: Robot) -> mujoco.MjModel:
         # Both robots' controllers compensate gravity; routed through the actuators so that
         # servo effort plus compensation together respect the joint's effort limit.
         body.gravcomp = 1.0
+        rigid = joint_spec.spring is None
         body.add_joint(
             name=joint_spec.name,
             type=mujoco.mjtJoint.mjJNT_HINGE,
             axis=_joint_axis(model, data, index).tolist(),
             range=[joint_spec.lower, joint_spec.upper],
-            damping=joint_spec.damping,
-            armature=joint_spec.armature,
-            frictionloss=joint_spec.friction,
+            # An elastic joint's rotor inertia, damping and friction sit on its motor.
+            damping=joint_spec.damping if rigid else 0.0,
+            armature=joint_spec.armature if rigid else 0.0,
+            frictionloss=joint_spec.friction if rigid else 0.0,
             actgravcomp=True,
             actfrclimited=True,
             actfrcrange=[-joint_spec.effort, joint_spec.effort],
@@ -93,10 +106,14 @@ def build_mujoco_model(robot: Robot) -> mujoco.MjModel:
     )
     _add_link_geom(hand_body, frame.placement.translation)
 
+    elastic = [j for j in robot.spec.joints if j.spring is not None]
+    for joint_spec in elastic:
+        _add_motor(spec, joint_spec)
+
     for joint_spec in robot.spec.joints:
         actuator = spec.add_actuator(
             name=joint_spec.name,
-            target=joint_spec.name,
+            target=driven(joint_spec),
             trntype=mujoco.mjtTrn.mjTRN_JOINT,
         )
         actuator.set_to_position(kp=joint_spec.kp, kv=joint_spec.kv)
@@ -106,14 +123,58 @@ def build_mujoco_model(robot: Robot) -> mujoco.MjModel:
         # leave the joint range for a moment; the joint's own range still binds the motion.
         actuator.ctrllimited = False
 
-    # Sensors, in this order, are what the simulation records (robots.simulation relies on it).
+    if elastic:
+        for joint_spec in robot.spec.joints:
+            actuator = spec.add_actuator(name=f"{joint_spec.name}_feed_forward",
+                                         target=driven(joint_spec),
+                                         trntype=mujoco.mjtTrn.mjTRN_JOINT)
+            actuator.set_to_motor()
+            actuator.ctrllimited = False
+
+    # Sensors, in this order, are what the simulation records (robots.simulation relies on it):
+    # the hand, each joint's actuator torque at the link (gravity compensation; servo too on
+    # a rigid joint), then at the motor of each elastic joint (servo and feed-forward).
     spec.add_sensor(name="hand", type=mujoco.mjtSensor.mjSENS_FRAMEPOS,
                     objtype=mujoco.mjtObj.mjOBJ_SITE, objname=SITE_NAME)
     for joint_spec in robot.spec.joints:
         spec.add_sensor(name=f"{joint_spec.name}_torque",
                         type=mujoco.mjtSensor.mjSENS_JOINTACTFRC,
                         objtype=mujoco.mjtObj.mjOBJ_JOINT, objname=joint_spec.name)
+    for joint_spec in elastic:
+        spec.add_sensor(name=f"{joint_spec.name}_motor_torque",
+                        type=mujoco.mjtSensor.mjSENS_JOINTACTFRC,
+                        objtype=mujoco.mjtObj.mjOBJ_JOINT, objname=motor_name(joint_spec))
     return spec.compile()
+
+
+def motor_name(joint_spec) -> str:
+    return f"{joint_spec.name}_motor"
+
+
+def driven(joint_spec) -> str:
+    """The joint a servo acts on: the motor of an elastic joint, else the joint itself."""
+    return joint_spec.name if joint_spec.spring is None else motor_name(joint_spec)
+
+
+def _add_motor(spec: mujoco.MjSpec, joint_spec) -> None:
+    body = spec.worldbody.add_body(name=f"{motor_name(joint_spec)}_rotor")
+    body.explicitinertial = True
+    body.mass = 1e-6  # the rotor's inertia is the joint's armature; a body needs some mass
+    body.fullinertia = [1e-9, 1e-9, 1e-9, 0.0, 0.0, 0.0]
+    body.add_joint(
+        name=motor_name(joint_spec),
+        type=mujoco.mjtJoint.mjJNT_HINGE,
+        axis=[0.0, 0.0, 1.0],
+        damping=joint_spec.damping,
+        armature=joint_spec.armature,
+        frictionloss=joint_spec.friction,
+        actfrclimited=True,
+        actfrcrange=[-joint_spec.effort, joint_spec.effort],
+    )
+    spring = spec.add_tendon(name=f"{joint_spec.name}_spring", stiffness=joint_spec.spring,
+                             damping=joint_spec.spring_damping, springlength=[0.0, 0.0])
+    spring.wrap_joint(joint_spec.name, 1.0)
+    spring.wrap_joint(motor_name(joint_spec), -1.0)
 
 
 def _add_link_geom(body, to: np.ndarray) -> None:

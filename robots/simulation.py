@@ -3,8 +3,10 @@
 The controller model (``robots.controllers``) turns the trajectory into servo set-points at
 the controller's rate; each joint's position actuator is a PD servo, kp (q_ref - q) +
 kv (qd_ref - qd), written as a single MuJoCo position actuator whose set-point carries the
-velocity feed-forward (q_ref + kv/kp qd_ref); gravity is compensated through the actuators,
-inside their effort limits. Because the references do not depend on the measured state, the
+velocity feed-forward (q_ref + kv/kp qd_ref), plus the controller's torque feed-forward where
+it sends one; on a series-elastic joint both act on the motor, which drives the link through
+the spring (``robots.mujoco_model``). Gravity is compensated at the links, inside their effort
+limits. Because the references do not depend on the measured state, the
 physics of one or many repetitions runs in a single ``mujoco.rollout`` call, in C.
 
 Repetitions: a ``Perturbation`` makes seeded, bounded changes (servo gains, joint friction and
@@ -127,15 +129,19 @@ def simulate_batch(robot: Robot, trajectory: Trajectory,
     timestep = nominal.opt.timestep
     record_period = float(trajectory.time[1] - trajectory.time[0])
     duration = float(trajectory.time[-1]) + SETTLE_TIME
-    q_ref, qd_ref, period = controller_references(
-        robot.spec.controller, np.asarray(trajectory.time), np.asarray(trajectory.positions),
-        np.asarray(trajectory.velocities), duration)
-    steps_per_tick = max(round(period / timestep), 1)
+    references = controller_references(
+        robot, np.asarray(trajectory.time), np.asarray(trajectory.positions),
+        np.asarray(trajectory.velocities), getattr(trajectory, "accelerations", None), duration)
+    steps_per_tick = max(round(references.period / timestep), 1)
     kp = np.array([j.kp for j in robot.spec.joints])
     kv = np.array([j.kv for j in robot.spec.joints])
     # The controller's feed-forward uses the nominal gains; a perturbed servo then tracks it
     # slightly off, as a real one whose gains drift does.
-    setpoints = np.repeat(q_ref + (kv / kp) * qd_ref, steps_per_tick, axis=0)
+    controls = references.positions + (kv / kp) * references.velocities
+    elastic = [i for i, j in enumerate(robot.spec.joints) if j.spring is not None]
+    if elastic:
+        controls = np.hstack([controls, references.efforts])
+    setpoints = np.repeat(controls, steps_per_tick, axis=0)
     nstep = int(np.ceil(duration / timestep - 1e-9))
     setpoints = setpoints[:nstep]
     if setpoints.shape[0] < nstep:
@@ -145,8 +151,10 @@ def simulate_batch(robot: Robot, trajectory: Trajectory,
     for p in perturbations:
         model = _perturbed(nominal, p)
         data = mujoco.MjData(model)
-        data.qpos[:] = np.clip(np.asarray(trajectory.positions[0]) + p.start_offset,
-                               robot.limits.position_lower, robot.limits.position_upper)
+        start = np.clip(np.asarray(trajectory.positions[0]) + p.start_offset,
+                        robot.limits.position_lower, robot.limits.position_upper)
+        data.qpos[:robot.dof] = start
+        data.qpos[robot.dof:] = start[elastic]  # each spring starts relaxed
         data.qvel[:] = 0.0
         data.ctrl[:] = setpoints[0]
         mujoco.mj_forward(model, data)
@@ -177,11 +185,18 @@ def simulate_batch(robot: Robot, trajectory: Trajectory,
             time=frozen(record_times),
             hand_positions=frozen(hands),
             joint_positions=frozen(all_q[rows]),
-            joint_torques=frozen(all_sensors[rows, 3:3 + n]),
+            joint_torques=frozen(_joint_torques(all_sensors[rows], n, elastic)),
             perturbation=p,
             wall_time=wall,
         ))
     return executions
+
+
+def _joint_torques(sensors: np.ndarray, n: int, elastic: list[int]) -> np.ndarray:
+    """Each joint's total actuator torque: at the link, plus at its motor if elastic."""
+    torques = sensors[:, 3:3 + n].copy()
+    torques[:, elastic] += sensors[:, 3 + n:3 + n + len(elastic)]
+    return torques
 
 
 ROLLOUT_CHUNK = 1000  # physics steps per roll-out call: a cancellation point every 2 s simulated
@@ -219,11 +234,21 @@ def _check(robot: Robot, trajectory: Trajectory) -> None:
 
 def _perturbed(nominal: mujoco.MjModel, p: Perturbation) -> mujoco.MjModel:
     model = copy.copy(nominal)
-    kp = nominal.actuator_gainprm[:, 0] * p.gain_scale
-    kv = -nominal.actuator_biasprm[:, 2] * p.gain_scale
-    model.actuator_gainprm[:, 0] = kp
-    model.actuator_biasprm[:, 1] = -kp
-    model.actuator_biasprm[:, 2] = -kv
-    model.dof_frictionloss[:] = nominal.dof_frictionloss * p.friction_scale
-    model.dof_damping[:] = nominal.dof_damping * p.friction_scale
+    n = p.gain_scale.size  # the servos come first; feed-forward motors after them
+    kp = nominal.actuator_gainprm[:n, 0] * p.gain_scale
+    kv = -nominal.actuator_biasprm[:n, 2] * p.gain_scale
+    model.actuator_gainprm[:n, 0] = kp
+    model.actuator_biasprm[:n, 1] = -kp
+    model.actuator_biasprm[:n, 2] = -kv
+    # Link dofs first, then the motors of the elastic joints, which carry their friction.
+    scale = np.concatenate([p.friction_scale, p.friction_scale[_elastic_index(nominal, n)]])
+    model.dof_frictionloss[:] = nominal.dof_frictionloss * scale
+    model.dof_damping[:] = nominal.dof_damping * scale
     return model
+
+
+def _elastic_index(model: mujoco.MjModel, n: int) -> np.ndarray:
+    """Which spec joints the motor dofs ``n..nv`` belong to (their servo's joint)."""
+    motors = np.arange(n, model.nv)
+    servo_dof = model.jnt_dofadr[model.actuator_trnid[:n, 0]]
+    return np.array([int(np.flatnonzero(servo_dof == m)[0]) for m in motors], dtype=int)

@@ -23,7 +23,9 @@ from robots.errors import InvalidSpec
 SPEC_DIR = Path(__file__).parent / "specs"
 PLANE_NAMES = ("frontal", "sagittal", "oblique")
 URDF_SOURCES = ("example-robot-data", "icub-models")
-CONTROLLER_KINDS = ("joint_trajectory", "minimum_jerk")
+CONTROLLER_KINDS = ("rsdk_joint_trajectory_action", "icub_cartesian_controller")
+INTERPOLATIONS = ("bezier",)
+FEED_FORWARDS = ("inverse_dynamics", "none")
 PERTURBATION_KEYS = ("gain", "friction", "start_offset", "sensor_noise")
 
 
@@ -51,6 +53,10 @@ class JointSpec:
     damping: float  # passive joint damping [N m s/rad]
     armature: float  # reflected rotor inertia [kg m^2]
     friction: float  # dry friction (MuJoCo frictionloss) [N m]
+    # A series-elastic joint: the servo drives a motor (inertia ``armature``) joined to the
+    # link by a torsional spring of this stiffness [N m/rad] and damping [N m s/rad].
+    spring: float | None = None
+    spring_damping: float | None = None
 
 
 @dataclass(frozen=True)
@@ -68,18 +74,20 @@ class PlaneSpec:
 
 @dataclass(frozen=True)
 class ControllerSpec:
-    """The robot's own trajectory controller that the simulation stands in for.
+    """The robot's own trajectory controller that the simulation stands in for
+    (``robots.controllers``).
 
-    ``joint_trajectory``: set-points at ``rate`` [Hz], linearly interpolated between ticks by
-    the joint position servos (Baxter's joint trajectory action server).
-    ``minimum_jerk``: each reference step at ``rate`` [Hz] is shaped by a third-order
-    minimum-jerk filter reaching 90% of a step in ``trajectory_time`` [s] (iCub's Cartesian
-    controller) before the joint servos.
+    ``rsdk_joint_trajectory_action``: Baxter's RSDK action server at ``rate`` [Hz], with its
+    ``interpolation`` and ``feed_forward`` (``inverse_dynamics`` is its ``position_w_id`` mode).
+    ``icub_cartesian_controller``: iCub's Cartesian controller at ``rate`` [Hz] with the
+    ``trajectory_time`` [s] the client sets (the controller raises it to 10 periods at least).
     """
 
     kind: str
     rate: float  # [Hz]
-    trajectory_time: float | None  # [s], minimum_jerk only
+    trajectory_time: float | None = None  # [s], icub_cartesian_controller only
+    interpolation: str | None = None  # rsdk_joint_trajectory_action only
+    feed_forward: str | None = None  # rsdk_joint_trajectory_action only
 
 
 @dataclass(frozen=True)
@@ -176,7 +184,12 @@ def _joint(fields: _Fields) -> JointSpec:
         damping=fields.number("damping", minimum=0.0),
         armature=fields.number("armature", minimum=0.0),
         friction=fields.number("friction", minimum=0.0),
+        spring=fields.number("spring", None, positive=True),
+        spring_damping=fields.number("spring_damping", None, minimum=0.0),
     )
+    if (joint.spring is None) != (joint.spring_damping is None):
+        fields.fail(fields.name("spring"), "a series-elastic joint needs both spring and "
+                    "spring_damping")
     if joint.lower >= joint.upper:
         fields.fail(fields.name("upper"), f"must exceed lower ({joint.lower}), got {joint.upper}")
     if not joint.lower <= joint.start <= joint.upper:
@@ -235,12 +248,13 @@ def load_spec(file: str | Path) -> RobotSpec:
 
     ctrl = top.child("controller")
     kind = ctrl.string("kind", CONTROLLER_KINDS)
-    controller = ControllerSpec(
-        kind=kind,
-        rate=ctrl.number("rate", positive=True),
-        trajectory_time=ctrl.number("trajectory_time", positive=True)
-        if kind == "minimum_jerk" else ctrl.number("trajectory_time", None),
-    )
+    if kind == "icub_cartesian_controller":
+        controller = ControllerSpec(kind=kind, rate=ctrl.number("rate", positive=True),
+                                    trajectory_time=ctrl.number("trajectory_time", positive=True))
+    else:
+        controller = ControllerSpec(kind=kind, rate=ctrl.number("rate", positive=True),
+                                    interpolation=ctrl.string("interpolation", INTERPOLATIONS),
+                                    feed_forward=ctrl.string("feed_forward", FEED_FORWARDS))
 
     sim = top.child("simulation")
     perturbation_fields = sim.child("perturbation", {})

@@ -63,9 +63,15 @@ class PlaneInfo(BaseModel):
 
 
 class ControllerInfo(BaseModel):
-    kind: Literal["joint_trajectory", "minimum_jerk"]
+    kind: Literal["rsdk_joint_trajectory_action", "icub_cartesian_controller"]
     rate: float = Field(description="[Hz]")
-    trajectory_time: float | None = Field(description="minimum-jerk 90% rise time [s]")
+    trajectory_time: float | None = Field(
+        description="icub_cartesian_controller: the trajectory time that runs (90% of a step) "
+                    "[s], after the controller's lower bound of 10 periods")
+    interpolation: Literal["bezier"] | None = Field(
+        description="rsdk_joint_trajectory_action: interpolation between the trajectory's points")
+    feed_forward: Literal["inverse_dynamics", "none"] | None = Field(
+        description="rsdk_joint_trajectory_action: inverse_dynamics is its position_w_id mode")
 
 
 class RobotSummary(BaseModel):

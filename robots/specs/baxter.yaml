@@ -21,12 +21,25 @@
 #   cut at their acceleration and speed peaks, as the paper found on the real robot.
 # - effort [N m]: URDF <limit effort>: 50 for s0-e1, 15 for the wrist (Rethink's peak torques).
 #
-# Simulation (MuJoCo): kp/kv are the joint position servo's stiffness [N m/rad] and damping
-# [N m s/rad]; kv gives each joint a damping ratio of about 0.8 with its inertia at the start
-# configuration, so the arm holds still within 1 mm and follows slow motions within 0.01 rad
-# (tests/robots) without ringing; gravity is compensated as Baxter's controller does. damping, armature
-# and friction are passive joint terms of a geared, series-elastic joint, order-of-magnitude
-# estimates (no published figures).
+# Execution chain (robots/controllers/rsdk.py, robots/mujoco_model.py): the paper drove Baxter
+# through MoveIt!, whose trajectories go to the RSDK joint trajectory action server
+# (baxter_interface 1.2.0, joint_trajectory_action.py): 100 Hz, Bezier interpolation of the
+# trajectory's points, default mode position_w_id (raw position commands plus an inverse-
+# dynamics feed-forward of the interpolated point). Each joint is a series-elastic actuator:
+# motor and link joined by a torsional spring.
+# - kp/kv [N m/rad], [N m s/rad]: the servo on each motor. Rethink does not publish the
+#   firmware's joint position gains; these are the only ones it publishes, the position
+#   controllers of its Gazebo simulator (baxter_simulator, baxter_sim_hardware/config/
+#   baxter_sim_controllers.yaml, right arm p and d; its small i terms are left out). They were
+#   tuned for a rigid simulated arm, not for a motor behind a spring: see the README's
+#   sensitivity figure.
+# - spring [N m/rad]: not published by Rethink. 843 for the large joints (s0-e1) and 250 for
+#   the wrist are the figures that circulate for Baxter's two SEA sizes; we could not find
+#   them in a vendor document, so treat them as unpublished (README: sensitivity sweep).
+# - spring_damping [N m s/rad]: not published; 1.0, the order of the joints' passive damping.
+# - armature: the motor's reflected rotor inertia [kg m^2]; damping, friction: the gearbox's,
+#   on the motor. Order-of-magnitude estimates, no published figures.
+# Gravity is compensated at the links (Baxter's firmware always adds gravity compensation).
 #
 # Start configuration and planes: chosen by `gesto reach baxter --samples 600 --refine 150`
 # (planning/workspace.py): random configurations within limits, each keeping its hand
@@ -43,22 +56,21 @@ urdf:
 end_effector_frame: right_gripper
 locked: {}
 joints:
-  - {name: right_s0, lower: -1.70168, upper: 1.70168, velocity: 2.0, acceleration: 8.0, effort: 50.0, start: -0.084, kp: 1000, kv: 70, damping: 1.0, armature: 0.1, friction: 0.5}
-  - {name: right_s1, lower: -2.147, upper: 1.047, velocity: 2.0, acceleration: 6.0, effort: 50.0, start: -0.001, kp: 1000, kv: 75, damping: 1.0, armature: 0.1, friction: 0.5}
-  - {name: right_e0, lower: -3.05418, upper: 3.05418, velocity: 2.0, acceleration: 8.0, effort: 50.0, start: 0.082, kp: 1000, kv: 55, damping: 1.0, armature: 0.1, friction: 0.5}
-  - {name: right_e1, lower: -0.05, upper: 2.618, velocity: 2.0, acceleration: 8.0, effort: 50.0, start: 1.728, kp: 1000, kv: 50, damping: 1.0, armature: 0.1, friction: 0.5}
-  - {name: right_w0, lower: -3.059, upper: 3.059, velocity: 4.0, acceleration: 16.0, effort: 15.0, start: -0.039, kp: 200, kv: 6, damping: 0.3, armature: 0.02, friction: 0.1}
-  - {name: right_w1, lower: -1.5708, upper: 2.094, velocity: 4.0, acceleration: 16.0, effort: 15.0, start: -0.087, kp: 200, kv: 8, damping: 0.3, armature: 0.02, friction: 0.1}
-  - {name: right_w2, lower: -3.059, upper: 3.059, velocity: 4.0, acceleration: 16.0, effort: 15.0, start: -0.729, kp: 200, kv: 6, damping: 0.3, armature: 0.02, friction: 0.1}
+  - {name: right_s0, lower: -1.70168, upper: 1.70168, velocity: 2.0, acceleration: 8.0, effort: 50.0, start: -0.084, kp: 700, kv: 100, damping: 1.0, armature: 0.1, friction: 0.5, spring: 843, spring_damping: 1.0}
+  - {name: right_s1, lower: -2.147, upper: 1.047, velocity: 2.0, acceleration: 6.0, effort: 50.0, start: -0.001, kp: 10000, kv: 100, damping: 1.0, armature: 0.1, friction: 0.5, spring: 843, spring_damping: 1.0}
+  - {name: right_e0, lower: -3.05418, upper: 3.05418, velocity: 2.0, acceleration: 8.0, effort: 50.0, start: 0.082, kp: 4500, kv: 1, damping: 1.0, armature: 0.1, friction: 0.5, spring: 843, spring_damping: 1.0}
+  - {name: right_e1, lower: -0.05, upper: 2.618, velocity: 2.0, acceleration: 8.0, effort: 50.0, start: 1.728, kp: 5500, kv: 2, damping: 1.0, armature: 0.1, friction: 0.5, spring: 843, spring_damping: 1.0}
+  - {name: right_w0, lower: -3.059, upper: 3.059, velocity: 4.0, acceleration: 16.0, effort: 15.0, start: -0.039, kp: 1000, kv: 0.01, damping: 0.3, armature: 0.02, friction: 0.1, spring: 250, spring_damping: 1.0}
+  - {name: right_w1, lower: -1.5708, upper: 2.094, velocity: 4.0, acceleration: 16.0, effort: 15.0, start: -0.087, kp: 900, kv: 0.01, damping: 0.3, armature: 0.02, friction: 0.1, spring: 250, spring_damping: 1.0}
+  - {name: right_w2, lower: -3.059, upper: 3.059, velocity: 4.0, acceleration: 16.0, effort: 15.0, start: -0.729, kp: 1000, kv: 0.01, damping: 0.3, armature: 0.02, friction: 0.1, spring: 250, spring_damping: 1.0}
 # Base frame: x forward, y left, z up. All three lines are 0.60 m, as in the paper.
 planes:
   frontal: {direction: [0, 1, 0], length: 0.60}
   sagittal: {direction: [1, 0, 0], length: 0.60}
   oblique: {direction: [0.70710678, 0.70710678, 0], length: 0.60}
-# Baxter's joint trajectory action server samples the trajectory at 100 Hz and streams
-# position set-points (with velocity) to the joint position controllers (baxter_interface,
-# joint_trajectory_action_server.py, its default rate).
-controller: {kind: joint_trajectory, rate: 100.0}
+# The RSDK joint trajectory action server's defaults (joint_trajectory_action_server.py:
+# --rate 100, --mode position_w_id; this release interpolates by Bezier only).
+controller: {kind: rsdk_joint_trajectory_action, rate: 100.0, interpolation: bezier, feed_forward: inverse_dynamics}
 simulation:
   timestep: 0.002  # [s], 500 Hz physics
   # Bounds of the seeded repetition-to-repetition changes (robots/simulation.py).

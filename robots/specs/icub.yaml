@@ -18,10 +18,17 @@
 #   take 37 for the torso, 20 for the shoulder and elbow (cable-driven through the shoulder
 #   differential) and 2 for the tendon-driven wrist. Estimates, used for the torque check.
 #
-# Simulation (MuJoCo): kp/kv joint servo gains; kv gives each joint a damping ratio of about
-# 0.8 with its inertia at the start configuration, so the servos neither ring nor lag; the
-# arm holds still within 1 mm and follows slow motions closely (tests/robots). damping,
-# armature and friction are order-of-magnitude estimates.
+# Execution chain (robots/controllers/icub.py): iCub's Cartesian controller (icub-main,
+# ServerCartesianController.cpp, MultiRefMinJerkCtrl in iKinInv.cpp, minJerkCtrl.cpp) at its
+# 10 ms period, streaming position-direct set-points to the joint servos.
+# - kp/kv [N m/rad], [N m s/rad]: the joint position PIDs of the same model's simulator, as
+#   shipped with icub-models (share/iCub/conf/gazebo_icub_torso.ini and
+#   gazebo_icub_right_arm_no_hand_for_no_hand_model.ini, [POSITION_CONTROL], metric_units,
+#   N m/deg converted to N m/rad: torso yaw 1.745 -> 99.98, roll and pitch 20 -> 1145.9; kd
+#   1.0 -> 57.3 (yaw), 0.174 -> 9.97; arm 1.745 -> 99.98 and 0.174 -> 9.97, wrist yaw kd 0;
+#   their ki are left out). The real robot's firmware gains (robots-configuration) are in
+#   motor units for its current loops and are not a joint torque PID we could use.
+# - damping, armature and friction are order-of-magnitude estimates (no published figures).
 #
 # Start configuration: chosen by `gesto reach icub --samples 1500 --refine 150 --seed 1`
 # (planning/workspace.py, see baxter.yaml): 165 of 1500 random configurations reached
@@ -39,27 +46,26 @@ urdf:
 end_effector_frame: r_hand_dh_frame
 locked: {}
 joints:
-  - {name: torso_pitch, lower: -0.34907, upper: 1.22173, velocity: 1.0, acceleration: 4.0, effort: 37.0, start: 0.557, kp: 300, kv: 25, damping: 1.0, armature: 0.05, friction: 0.2}
-  - {name: torso_roll, lower: -0.5236, upper: 0.5236, velocity: 1.0, acceleration: 4.0, effort: 37.0, start: -0.0621, kp: 300, kv: 23, damping: 1.0, armature: 0.05, friction: 0.2}
-  - {name: torso_yaw, lower: -0.87266, upper: 0.87266, velocity: 1.0, acceleration: 4.0, effort: 37.0, start: -0.1254, kp: 300, kv: 18, damping: 1.0, armature: 0.05, friction: 0.2}
-  - {name: r_shoulder_pitch, lower: -1.66679, upper: 0.17453, velocity: 1.745, acceleration: 8.0, effort: 20.0, start: -0.4813, kp: 100, kv: 6, damping: 0.3, armature: 0.02, friction: 0.1}
-  - {name: r_shoulder_roll, lower: 0.0, upper: 2.80649, velocity: 1.745, acceleration: 8.0, effort: 20.0, start: 0.8295, kp: 100, kv: 6, damping: 0.3, armature: 0.02, friction: 0.1}
-  - {name: r_shoulder_yaw, lower: -0.64577, upper: 1.39626, velocity: 1.745, acceleration: 8.0, effort: 20.0, start: 0.4988, kp: 100, kv: 4, damping: 0.3, armature: 0.02, friction: 0.1}
-  - {name: r_elbow, lower: 0.2618, upper: 1.85005, velocity: 1.745, acceleration: 8.0, effort: 20.0, start: 0.7817, kp: 100, kv: 4, damping: 0.3, armature: 0.02, friction: 0.1}
-  - {name: r_wrist_prosup, lower: -1.0472, upper: 1.0472, velocity: 1.745, acceleration: 8.0, effort: 2.0, start: -0.3716, kp: 20, kv: 1.1, damping: 0.05, armature: 0.005, friction: 0.02}
-  - {name: r_wrist_pitch, lower: -1.39626, upper: 0.43633, velocity: 1.745, acceleration: 8.0, effort: 2.0, start: -0.6788, kp: 20, kv: 1.2, damping: 0.05, armature: 0.005, friction: 0.02}
-  - {name: r_wrist_yaw, lower: -0.34907, upper: 0.43633, velocity: 1.745, acceleration: 8.0, effort: 2.0, start: 0.0323, kp: 20, kv: 0.9, damping: 0.05, armature: 0.005, friction: 0.02}
+  - {name: torso_pitch, lower: -0.34907, upper: 1.22173, velocity: 1.0, acceleration: 4.0, effort: 37.0, start: 0.557, kp: 1145.9, kv: 9.97, damping: 1.0, armature: 0.05, friction: 0.2}
+  - {name: torso_roll, lower: -0.5236, upper: 0.5236, velocity: 1.0, acceleration: 4.0, effort: 37.0, start: -0.0621, kp: 1145.9, kv: 9.97, damping: 1.0, armature: 0.05, friction: 0.2}
+  - {name: torso_yaw, lower: -0.87266, upper: 0.87266, velocity: 1.0, acceleration: 4.0, effort: 37.0, start: -0.1254, kp: 99.98, kv: 57.3, damping: 1.0, armature: 0.05, friction: 0.2}
+  - {name: r_shoulder_pitch, lower: -1.66679, upper: 0.17453, velocity: 1.745, acceleration: 8.0, effort: 20.0, start: -0.4813, kp: 99.98, kv: 9.97, damping: 0.3, armature: 0.02, friction: 0.1}
+  - {name: r_shoulder_roll, lower: 0.0, upper: 2.80649, velocity: 1.745, acceleration: 8.0, effort: 20.0, start: 0.8295, kp: 99.98, kv: 9.97, damping: 0.3, armature: 0.02, friction: 0.1}
+  - {name: r_shoulder_yaw, lower: -0.64577, upper: 1.39626, velocity: 1.745, acceleration: 8.0, effort: 20.0, start: 0.4988, kp: 99.98, kv: 9.97, damping: 0.3, armature: 0.02, friction: 0.1}
+  - {name: r_elbow, lower: 0.2618, upper: 1.85005, velocity: 1.745, acceleration: 8.0, effort: 20.0, start: 0.7817, kp: 99.98, kv: 9.97, damping: 0.3, armature: 0.02, friction: 0.1}
+  - {name: r_wrist_prosup, lower: -1.0472, upper: 1.0472, velocity: 1.745, acceleration: 8.0, effort: 2.0, start: -0.3716, kp: 99.98, kv: 9.97, damping: 0.05, armature: 0.005, friction: 0.02}
+  - {name: r_wrist_pitch, lower: -1.39626, upper: 0.43633, velocity: 1.745, acceleration: 8.0, effort: 2.0, start: -0.6788, kp: 99.98, kv: 9.97, damping: 0.05, armature: 0.005, friction: 0.02}
+  - {name: r_wrist_yaw, lower: -0.34907, upper: 0.43633, velocity: 1.745, acceleration: 8.0, effort: 2.0, start: 0.0323, kp: 99.98, kv: 0.0, damping: 0.05, armature: 0.005, friction: 0.02}
 # Root frame: x backward, y right, z up (iCub's convention). Frontal is left-right, sagittal
 # forward-backward, oblique halfway.
 planes:
   frontal: {direction: [0, 1, 0], length: 0.30}
   sagittal: {direction: [1, 0, 0], length: 0.27}
   oblique: {direction: [0.70710678, 0.70710678, 0], length: 0.33}
-# iCub's Cartesian controller (Pattacini et al. 2010) runs at a 10 ms period and shapes each
-# reference through a minimum-jerk filter whose trajectory time is the time to reach 90% of
-# a step. The paper fixed the execution time of each sub-step of the profile (1/22 s at the
-# dataset's rate); we take 0.05 s, which lags a ramp by about 33 ms (robots/controllers.py).
-controller: {kind: minimum_jerk, rate: 100.0, trajectory_time: 0.05}
+# The paper set the execution time of each sub-step to the dataset's period, 1/22 s; the
+# controller raises any trajectory time below 10 periods to 0.1 s
+# (MultiRefMinJerkCtrl::set_execTime), so 0.1 s is what runs (robots/controllers/icub.py).
+controller: {kind: icub_cartesian_controller, rate: 100.0, trajectory_time: 0.04545}
 simulation:
   timestep: 0.002  # [s], 500 Hz physics
   perturbation: {gain: 0.10, friction: 0.30, start_offset: 0.001, sensor_noise: 0.0001}

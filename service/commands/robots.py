@@ -24,6 +24,21 @@ def register(subparsers) -> None:
     reach.set_defaults(func=run_reach)
 
 
+def controller_info(controller) -> dict:
+    from robots.controllers.icub import execution_time
+
+    effective = None
+    if controller.trajectory_time is not None:
+        effective = execution_time(controller.trajectory_time, 1.0 / controller.rate)
+    return {
+        "kind": controller.kind,
+        "rate": controller.rate,
+        "trajectory_time": effective,
+        "interpolation": controller.interpolation,
+        "feed_forward": controller.feed_forward,
+    }
+
+
 def describe(robot) -> dict:
     """A robot as plain JSON-able data: joints with limits, start configuration, planes."""
     limits = robot.limits
@@ -51,11 +66,7 @@ def describe(robot) -> dict:
             }
             for name, plane in robot.planes.items()
         },
-        "controller": {
-            "kind": robot.spec.controller.kind,
-            "rate": robot.spec.controller.rate,
-            "trajectory_time": robot.spec.controller.trajectory_time,
-        },
+        "controller": controller_info(robot.spec.controller),
     }
 
 
@@ -75,7 +86,9 @@ def _text(info: dict) -> str:
         c = ", ".join(f"{v:+.3f}" for v in p["center"])
         lines.append(f"  {name:<10} ({d})  ({c})  {p['length']:.3f}")
     ctrl = info["controller"]
-    extra = f", trajectory time {ctrl['trajectory_time']} s" if ctrl["trajectory_time"] else ""
+    extra = f", trajectory time {ctrl['trajectory_time']:g} s" if ctrl["trajectory_time"] else ""
+    if ctrl["interpolation"]:
+        extra += f", {ctrl['interpolation']} interpolation, feed-forward {ctrl['feed_forward']}"
     lines.append(f"  controller: {ctrl['kind']} at {ctrl['rate']:g} Hz{extra}")
     return "\n".join(lines)
 

@@ -16,11 +16,12 @@ def test_robots_json(capsys):
         assert joint["position_lower"] < joint["start"] < joint["position_upper"]
         assert joint["velocity"] > 0 and joint["acceleration"] > 0 and joint["effort"] > 0
     assert set(baxter["planes"]) == {"frontal", "sagittal", "oblique"}
-    assert baxter["controller"]["kind"] == "joint_trajectory"
+    assert baxter["controller"]["kind"] == "rsdk_joint_trajectory_action"
 
 
 def test_robots_text(capsys):
     assert main(["robots"]) == 0
     out = capsys.readouterr().out
-    for name in ("baxter:", "icub:", "right_w2", "r_wrist_yaw", "frontal", "minimum_jerk"):
+    for name in ("baxter:", "icub:", "right_w2", "r_wrist_yaw", "frontal", "icub_cartesian_controller",
+                 "bezier"):
         assert name in out

@@ -42,10 +42,13 @@ def test_pinocchio_and_mujoco_agree_on_the_hand(name):
     model = robot.mujoco_model()
     data = mujoco.MjData(model)
     rng = np.random.default_rng(0)
-    assert model.nq == robot.dof and model.nu == robot.dof
+    # Link angles come first; an elastic joint adds a motor angle and a feed-forward motor.
+    elastic = sum(j.spring is not None for j in robot.spec.joints)
+    assert model.nq == robot.dof + elastic
+    assert model.nu == robot.dof + (robot.dof if elastic else 0)
     for _ in range(100):
         q = rng.uniform(robot.limits.position_lower, robot.limits.position_upper)
-        data.qpos[:] = q
+        data.qpos[:robot.dof] = q
         mujoco.mj_kinematics(model, data)
         pose = robot.fk(q)
         np.testing.assert_allclose(data.site(SITE_NAME).xpos, pose[:3, 3], atol=1e-6)
@@ -64,8 +67,10 @@ def test_mujoco_model_has_gravity_actuators_and_is_cached(name):
         assert model.actuator(i).name == joint.name
         assert model.actuator_gainprm[i, 0] == pytest.approx(joint.kp)
         assert model.actuator_forcerange[i, 1] == pytest.approx(joint.effort)
-        assert model.dof_damping[i] == pytest.approx(joint.damping)
-        assert model.dof_armature[i] == pytest.approx(joint.armature)
+        # On an elastic joint the rotor's armature, damping and friction sit on the motor.
+        dof = model.jnt_dofadr[model.actuator_trnid[i, 0]]
+        assert model.dof_damping[dof] == pytest.approx(joint.damping)
+        assert model.dof_armature[dof] == pytest.approx(joint.armature)
     # Inertias come from the URDF: the arm's moving mass is that of the Pinocchio model.
     pin_mass = sum(robot.model.inertias[i].mass for i in range(1, robot.model.njoints))
     assert model.body_mass[1:].sum() == pytest.approx(pin_mass, rel=1e-6)

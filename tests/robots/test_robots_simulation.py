@@ -53,29 +53,75 @@ def test_slow_joint_motion_is_followed_closely_by_the_servos(name):
     execution = simulate(robot, trajectory)
     # The servos follow their controller's set-points; iCub's minimum-jerk filter lags the
     # plan on purpose, so compare with what the controller model commands.
-    q_ref, _, period = controller_references(robot.spec.controller, trajectory.time,
-                                             trajectory.positions, trajectory.velocities,
-                                             float(execution.time[-1]))
-    ticks = np.arange(len(q_ref)) * period
-    commanded = np.array([np.interp(execution.time, ticks, q_ref[:, j])
+    references = controller_references(robot, trajectory.time, trajectory.positions,
+                                       trajectory.velocities, None, float(execution.time[-1]))
+    commanded = np.array([np.interp(execution.time, references.ticks, references.positions[:, j])
                           for j in range(robot.dof)]).T
-    assert np.abs(execution.joint_positions - commanded).max() < 0.01  # [rad]
+    # Baxter's links follow their motors through the springs (a lag of a few 10 ms at most
+    # on this slow sweep); iCub's stiffer servos follow closer.
+    assert np.abs(execution.joint_positions - commanded).max() < 0.02  # [rad]
 
 
-def test_minimum_jerk_filter_reaches_ninety_percent_of_a_step_in_its_trajectory_time():
-    from robots.controllers import minimum_jerk_filter
+def test_icub_minimum_jerk_controller_reaches_ninety_percent_of_a_step_in_its_trajectory_time():
+    from robots.controllers.icub import execution_time, minimum_jerk_loop
 
-    trajectory_time, period = 0.3, 0.001
-    ad, bd = minimum_jerk_filter(trajectory_time, period)
-    state = np.zeros(3)
-    response = []
-    for _ in range(int(2.0 / period)):
-        state = ad @ state + bd * 1.0
-        response.append(state[0])
-    response = np.array(response)
-    t90 = (np.argmax(response >= 0.9) + 1) * period
-    assert t90 == pytest.approx(trajectory_time, abs=2 * period)
-    assert response[-1] == pytest.approx(1.0, abs=1e-3)
+    period = 0.01
+    for trajectory_time in (0.3, 1.0):
+        ticks = np.arange(0, 4 * trajectory_time, period)
+        time = np.array([0.0, period / 2])
+        step = np.array([[0.0], [1.0]])  # the target jumps to 1 at once
+        q, _ = minimum_jerk_loop(time, step, ticks, trajectory_time, period)
+        t90 = ticks[np.argmax(q[:, 0] >= 0.9)]
+        assert t90 == pytest.approx(trajectory_time, abs=2 * period)
+        assert q[-1, 0] == pytest.approx(1.0, abs=1e-3)
+        assert q[:, 0].max() < 1.01  # a minimum-jerk-like response does not overshoot
+    # The controller raises a trajectory time under 10 periods (the paper's 1/22 s) to 0.1 s.
+    assert execution_time(1 / 22, period) == pytest.approx(0.1)
+    assert execution_time(0.5, period) == 0.5
+
+
+def test_rsdk_bezier_interpolation_passes_through_the_points_with_continuous_curvature():
+    from robots.controllers.rsdk import bezier_coefficients, de_boor_control_points, interpolate
+
+    rng = np.random.default_rng(0)
+    time = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.05, 20))])
+    q, qd, qdd = rng.normal(size=(3, time.size, 2))
+    ticks = np.concatenate([time, [time[-1] + 0.1]])
+    pos, vel, acc = interpolate(time, q, qd, qdd, ticks)
+    np.testing.assert_allclose(pos[:-1], q, atol=1e-12)  # through every point
+    np.testing.assert_allclose(vel[:-2], qd[:-1], atol=1e-12)
+    np.testing.assert_allclose(vel[-2:], 0.0, atol=1e-12)  # last velocity forced to rest
+    np.testing.assert_allclose(pos[-1], q[-1])  # held after the end
+    # C2 in the segment parameter: first and second derivatives agree at inner points.
+    points = np.hstack([q, qd, qdd])
+    b = bezier_coefficients(points, de_boor_control_points(points))
+    d1_end, d1_start = 3 * (b[:-1, 3] - b[:-1, 2]), 3 * (b[1:, 1] - b[1:, 0])
+    d2_end = 6 * (b[:-1, 3] - 2 * b[:-1, 2] + b[:-1, 1])
+    d2_start = 6 * (b[1:, 2] - 2 * b[1:, 1] + b[1:, 0])
+    np.testing.assert_allclose(d1_end, d1_start, atol=1e-9)
+    np.testing.assert_allclose(d2_end, d2_start, atol=1e-9)
+
+
+def test_baxter_joints_are_series_elastic_in_mujoco():
+    import mujoco
+
+    robot = robots.get_robot("baxter")
+    model = robot.mujoco_model()
+    n = robot.dof
+    assert model.nv == 2 * n and model.ntendon == n and model.nu == 2 * n
+    for i, joint in enumerate(robot.spec.joints):
+        assert model.tendon_stiffness[i] == pytest.approx(joint.spring)
+        # The servo drives the motor, not the link.
+        assert model.joint(model.actuator_trnid[i, 0]).name == f"{joint.name}_motor"
+    # A torque on a motor reaches its link only through the spring: one step later the link
+    # has not moved, the motor has.
+    data = mujoco.MjData(model)
+    data.qpos[:n] = robot.start_configuration
+    data.qpos[n:] = robot.start_configuration
+    data.ctrl[:n] = robot.start_configuration
+    data.ctrl[n + 3] = 5.0  # feed-forward torque on right_e1's motor
+    mujoco.mj_step(model, data)
+    assert abs(data.qvel[n + 3]) > 10 * abs(data.qvel[3])
 
 
 @pytest.mark.parametrize("name", robots.list_robots())

@@ -1,0 +1,76 @@
+"""Models of the robots' own trajectory controllers: what each does with the joint trajectory
+gesto hands it, down to the set-points its joint servos receive.
+
+Each model is a port of the vendor's published controller code (cited in its module), run
+open loop on the trajectory: neither controller looks at the measured state above its joint
+servos, so the whole reference is computed before the physics, which then rolls out in C.
+
+- ``rsdk_joint_trajectory_action`` (Baxter, ``rsdk.py``): the RSDK joint trajectory action
+  server, Bezier interpolation at 100 Hz, raw position commands with an inverse-dynamics
+  feed-forward (``position_w_id``).
+- ``icub_cartesian_controller`` (iCub, ``icub.py``): iCub's Cartesian controller, its
+  joint-space minimum-jerk controller at a 10 ms period, streaming position-direct set-points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robots.controllers import icub, rsdk
+from robots.spec import ControllerSpec
+
+
+@dataclass(frozen=True)
+class References:
+    """What the joint servos receive at every controller tick ``period`` [s] apart.
+
+    ``positions`` [rad] and ``velocities`` [rad/s] are the servo's set-points (``velocities``
+    zero where the servo gets positions only), ``efforts`` [N m] a torque feed-forward added
+    at the actuator (zero where the controller sends none). Shapes (m, n).
+    """
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    efforts: np.ndarray
+    period: float
+
+    @property
+    def ticks(self) -> np.ndarray:
+        return np.arange(self.positions.shape[0]) * self.period
+
+
+def controller_references(robot, time: np.ndarray, positions: np.ndarray,
+                          velocities: np.ndarray, accelerations: np.ndarray | None,
+                          duration: float) -> References:
+    """The robot's controller run on a planned trajectory from 0 to ``duration`` [s].
+
+    ``time`` (k,), ``positions``/``velocities``/``accelerations`` (k, n) are the trajectory
+    as sent (``accelerations`` None: estimated from the velocities); past the trajectory's
+    end each controller holds its last point, as the real ones do.
+    """
+    spec: ControllerSpec = robot.spec.controller
+    period = 1.0 / spec.rate
+    ticks = np.arange(int(np.ceil(duration / period - 1e-9)) + 1) * period
+    time = np.asarray(time, float)
+    positions = np.asarray(positions, float)
+    velocities = np.asarray(velocities, float)
+    if accelerations is None:
+        accelerations = np.gradient(velocities, time, axis=0)
+    accelerations = np.asarray(accelerations, float)
+    if spec.kind == "rsdk_joint_trajectory_action":
+        q, qd, qdd = rsdk.interpolate(time, positions, velocities, accelerations, ticks)
+        if spec.feed_forward == "inverse_dynamics":
+            efforts = rsdk.inverse_dynamics_feed_forward(robot, q, qd, qdd)
+        else:
+            efforts = np.zeros_like(q)
+        # Raw position mode sends positions only: the servo's damping acts on the measured
+        # velocity, and the feed-forward carries the motion's torque.
+        return References(q, np.zeros_like(q), efforts, period)
+    q, qd = icub.minimum_jerk_loop(time, positions, ticks,
+                                   icub.execution_time(spec.trajectory_time, period), period)
+    return References(q, qd, np.zeros_like(q), period)
+
+
+__all__ = ["References", "controller_references"]
