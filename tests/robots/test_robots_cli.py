@@ -22,6 +22,7 @@ def test_robots_json(capsys):
 def test_robots_text(capsys):
     assert main(["robots"]) == 0
     out = capsys.readouterr().out
-    for name in ("baxter:", "icub:", "right_w2", "r_wrist_yaw", "frontal", "icub_cartesian_controller",
+    for name in ("baxter:", "icub:", "right_w2", "r_wrist_yaw", "frontal",
+                 "icub_cartesian_controller",
                  "bezier"):
         assert name in out

@@ -87,7 +87,7 @@ def test_rsdk_bezier_interpolation_passes_through_the_points_with_continuous_cur
     time = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.05, 20))])
     q, qd, qdd = rng.normal(size=(3, time.size, 2))
     ticks = np.concatenate([time, [time[-1] + 0.1]])
-    pos, vel, acc = interpolate(time, q, qd, qdd, ticks)
+    pos, vel, _ = interpolate(time, q, qd, qdd, ticks)
     np.testing.assert_allclose(pos[:-1], q, atol=1e-12)  # through every point
     np.testing.assert_allclose(vel[:-2], qd[:-1], atol=1e-12)
     np.testing.assert_allclose(vel[-2:], 0.0, atol=1e-12)  # last velocity forced to rest
