@@ -272,75 +272,75 @@ def paper_findings(rows: list[dict]) -> list[Finding]:
         out.append(Finding(
             "baxter-nc-peak", "Maximum velocity",
             "Baxter, not careful: most executed peaks stay "
-                           "below the desired one (median executed / desired < 0.95)",
-                           f"median {nc:.2f}", nc < 0.95))
+            "below the desired one (median executed / desired < 0.95)",
+            f"median {nc:.2f}", nc < 0.95))
         out.append(Finding(
             "baxter-c-peak", "Maximum velocity",
             "Baxter, careful: executed peaks comparable with "
-                           "the desired one (median within 0.90-1.10)", f"median {c:.2f}",
-                           0.90 <= c <= 1.10))
+            "the desired one (median within 0.90-1.10)", f"median {c:.2f}",
+            0.90 <= c <= 1.10))
         by_plane = {p: peak("baxter", plane=p) for p in PLANE_NAMES}
         order = sorted(PLANE_NAMES, key=by_plane.get)
         out.append(Finding(
             "baxter-plane-order", "Maximum velocity",
             "Baxter: peaks lowest on sagittal, then oblique, "
-                           "frontal closest to the desired, for both classes",
-                           ", ".join(f"{p} {by_plane[p]:.2f}" for p in order),
-                           order == ["sagittal", "oblique", "frontal"]))
+            "frontal closest to the desired, for both classes",
+            ", ".join(f"{p} {by_plane[p]:.2f}" for p in order),
+            order == ["sagittal", "oblique", "frontal"]))
         nc_r, c_r = pearson("baxter", style="not_careful"), pearson("baxter", style="careful")
         out.append(Finding(
             "baxter-nc-pearson", "Pearson",
             "Baxter, not careful: median 0.94-0.95 (simulated within "
-                           "0.93-0.96)", f"{nc_r:.3f}", 0.93 <= nc_r <= 0.96))
+            "0.93-0.96)", f"{nc_r:.3f}", 0.93 <= nc_r <= 0.96))
         out.append(Finding(
             "baxter-c-pearson", "Pearson",
             "Baxter, careful: median above 0.98", f"{c_r:.3f}",
-                           c_r > 0.98))
+            c_r > 0.98))
         out.append(Finding(
             "baxter-c-better", "Pearson",
             "Baxter follows careful profiles better than not careful "
-                           "ones", f"careful {c_r:.3f}, not careful {nc_r:.3f}", c_r > nc_r))
+            "ones", f"careful {c_r:.3f}, not careful {nc_r:.3f}", c_r > nc_r))
         c_d, nc_d = delay("baxter", style="careful"), delay("baxter", style="not_careful")
         out.append(Finding(
             "baxter-c-delay", "Delay",
             "Baxter, careful: no delay behind the planned speed "
-                           "(median delay <= 20 ms, two controller ticks)", f"{c_d:.0f} ms",
-                           c_d <= 20))
+            "(median delay <= 20 ms, two controller ticks)", f"{c_d:.0f} ms",
+            c_d <= 20))
         out.append(Finding(
             "baxter-nc-delay", "Delay",
             "Baxter, not careful: cannot keep up with the acceleration, "
-                           "the peak comes late (median delay longer than careful's)",
-                           f"{nc_d:.0f} ms vs careful {c_d:.0f} ms", nc_d > c_d))
+            "the peak comes late (median delay longer than careful's)",
+            f"{nc_d:.0f} ms vs careful {c_d:.0f} ms", nc_d > c_d))
     if "icub" in robots_in:
         nc, c = peak("icub", style="not_careful"), peak("icub", style="careful")
         out.append(Finding(
             "icub-nc-peak", "Maximum velocity",
             "iCub, not careful: executed peaks "
-                           "systematically below the desired (median < 0.95)",
-                           f"median {nc:.2f}", nc < 0.95))
+            "systematically below the desired (median < 0.95)",
+            f"median {nc:.2f}", nc < 0.95))
         out.append(Finding(
             "icub-c-peak", "Maximum velocity",
             "iCub, careful: executed peaks comparable with "
-                           "the desired on each plane (every plane's median within 0.90-1.10)",
-                           ", ".join(f"{p} {peak('icub', style='careful', plane=p):.2f}"
-                                     for p in PLANE_NAMES),
-                           all(0.90 <= peak("icub", style="careful", plane=p) <= 1.10
-                               for p in PLANE_NAMES)))
+            "the desired on each plane (every plane's median within 0.90-1.10)",
+            ", ".join(f"{p} {peak('icub', style='careful', plane=p):.2f}"
+                      for p in PLANE_NAMES),
+            all(0.90 <= peak("icub", style="careful", plane=p) <= 1.10
+                for p in PLANE_NAMES)))
         nc_r, c_r = pearson("icub", style="not_careful"), pearson("icub", style="careful")
         out.append(Finding(
             "icub-nc-pearson", "Pearson",
             "iCub, not careful: median above 0.98", f"{nc_r:.3f}",
-                           nc_r > 0.98))
+            nc_r > 0.98))
         out.append(Finding(
             "icub-nc-better", "Pearson",
             "iCub follows not careful profiles better than careful "
-                           "ones (the opposite of Baxter)",
-                           f"not careful {nc_r:.3f}, careful {c_r:.3f}", nc_r > c_r))
+            "ones (the opposite of Baxter)",
+            f"not careful {nc_r:.3f}, careful {c_r:.3f}", nc_r > c_r))
         lags = {p: delay("icub", style="careful", plane=p) for p in PLANE_NAMES}
         out.append(Finding(
             "icub-c-delay", "Delay",
             "iCub, careful: a small delay on the oblique and sagittal "
-                           "planes (median delay > 0 there)",
-                           ", ".join(f"{p} {v:.0f} ms" for p, v in lags.items()),
-                           lags["oblique"] > 0 and lags["sagittal"] > 0))
+            "planes (median delay > 0 there)",
+            ", ".join(f"{p} {v:.0f} ms" for p, v in lags.items()),
+            lags["oblique"] > 0 and lags["sagittal"] > 0))
     return out

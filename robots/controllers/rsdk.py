@@ -107,10 +107,10 @@ def inverse_dynamics_feed_forward(robot, q: np.ndarray, qd: np.ndarray,
     Gravity is left out: Baxter compensates it separately and always (the simulation does
     that through MuJoCo's gravity compensation).
     """
-    model = robot.model
+    model = pin.Model(robot.model)  # a copy without gravity: one RNEA per tick, not two
+    model.gravity.setZero()
     data = model.createData()
     out = np.empty_like(q)
     for i in range(q.shape[0]):
-        out[i] = pin.rnea(model, data, q[i], qd[i], qdd[i]) - \
-            pin.computeGeneralizedGravity(model, data, q[i])
+        out[i] = pin.rnea(model, data, q[i], qd[i], qdd[i])
     return out
