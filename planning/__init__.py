@@ -10,9 +10,9 @@ from planning.errors import (
 )
 from planning.ik import JointPath, joint_path
 from planning.metrics import Distortion, distortion
-from planning.plan import Plan, plan
+from planning.plan import MODES, Plan, PlanLegibility, plan
 from planning.profile import DesiredMotion, rescale
-from planning.retiming import MODES, Envelope, RetimeStatus, Retiming, retime
+from planning.retiming import Envelope, RetimeStatus, Retiming, retime
 from planning.tracking import TrackingMetrics, tracking_metrics
 from planning.trajectory import JointTrajectory
 from planning.validation import Validation, validate
@@ -28,6 +28,7 @@ __all__ = [
     "JointPath",
     "JointTrajectory",
     "Plan",
+    "PlanLegibility",
     "PlanningError",
     "RetimeStatus",
     "Retiming",

@@ -1,8 +1,8 @@
 """``plan``: the stages chained, from a robot, a plane and a speed profile to a ``Plan``.
 
 ``plan`` is a plain composition of the stage functions (``cartesian_path``, ``rescale``,
-``joint_path``, ``retime``, ``distortion``), each timed; a later stage (validation in MuJoCo)
-appends to it the same way, taking the ``Plan``'s trajectory.
+``joint_path``, ``retime`` or ``legible_retime``, ``distortion``), each timed; a later stage
+(validation in MuJoCo) appends to it the same way, taking the ``Plan``'s trajectory.
 """
 
 from __future__ import annotations
@@ -18,11 +18,13 @@ from planning import validation
 from planning.cartesian import cartesian_path
 from planning.errors import InvalidArgument
 from planning.ik import joint_path
+from planning.legibility import Classifier, Reading, check_style, desired_speed, read
+from planning.legible import MIN_LEGIBILITY, LegibleSearch, check_min_legibility, legible_retime
 from planning.metrics import Distortion, distortion
 from planning.profile import MAX_PLANNED_SAMPLES, DesiredMotion, Profile, rescale
-from planning.retiming import MODES, Binding, Envelope, RetimeStatus, Retiming, retime
-from planning.retiming.modes import check_mode
-from planning.tracking import Classifier
+from planning.retiming import MODES as RETIMING_MODES
+from planning.retiming import Binding, Envelope, RetimeStatus, Retiming, retime
+from planning.tracking import tangential_speed
 from planning.trajectory import JointTrajectory, check_control_rate
 from planning.validation import Validation, check_repetitions
 from robots import Robot, cancellation, get_robot
@@ -30,6 +32,25 @@ from robots import Robot, cancellation, get_robot
 CUT = 0.01  # planned speed this far (relative) below the desired one counts as cut
 NEAR_REST = 0.05  # ... where the desired speed is above this fraction of its peak
 MERGE_GAP = 0.1  # [s]: cuts closer than this are reported as one
+MODES = (*RETIMING_MODES, "legible")  # ``legible`` is ``closest`` with a legibility floor
+
+
+def check_mode(mode) -> str:
+    if not isinstance(mode, str) or mode not in MODES:
+        raise InvalidArgument(f"mode must be one of {', '.join(MODES)}; got {mode!r}")
+    return mode
+
+
+@dataclass(frozen=True)
+class PlanLegibility:
+    """How the requested ``style`` reads in the desired and the planned movement (each judge's
+    P(style), ``planning.legibility``), and the ``legible`` search when one ran. The executed
+    movement's is in ``Plan.validation``."""
+
+    style: str
+    desired: Reading
+    planned: Reading
+    search: LegibleSearch | None = None
 
 
 @dataclass(frozen=True)
@@ -53,10 +74,11 @@ class Plan:
     envelope: Envelope
     distortion: Distortion
     bindings: tuple[Binding, ...]
-    time_scale: float  # the slow-down factor of ``scaled`` mode, 1 otherwise
+    time_scale: float  # the slow-down factor of ``scaled`` and ``legible`` modes, 1 otherwise
     warnings: tuple[str, ...]
     timings: Mapping[str, float]
     validation: Validation | None = None  # MuJoCo executions and tracking, if asked for
+    legibility: PlanLegibility | None = None  # when a classifier was given
 
     @property
     def envelope_speed(self) -> np.ndarray:
@@ -67,7 +89,8 @@ class Plan:
 def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest",
          control_rate: float = 100.0, length: float | None = None, validate: bool = False,
          repetitions: int = 1, seed: int = 0, classifier: Classifier | None = None,
-         style: str | None = None) -> Plan:
+         style: str | None = None, judge: Classifier | None = None,
+         min_legibility: float | None = None) -> Plan:
     """Plan ``profile`` (anything with ``dt`` [s] and ``speed`` [m/s]) on ``plane`` of
     ``robot`` (a ``Robot`` or its name), retimed in ``mode`` (one of ``MODES``) and sampled at
     ``control_rate`` [Hz]; ``length`` [m] overrides the plane's path length.
@@ -75,16 +98,33 @@ def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest"
     ``validate`` runs the trajectory in MuJoCo ``repetitions`` times (perturbed with seeds
     ``seed``, ``seed + 1``, ... when more than one) and attaches the tracking metrics of each
     and their median (``Plan.validation``). ``classifier`` (speed, dt) -> P(careful) adds the
-    legibility of the executed speed for ``style`` (default: the profile's own ``style``).
+    legibility of the desired, planned and executed speed for ``style`` (default: the
+    profile's own ``style``), ``judge`` a second judge's (``planning.legibility``).
+
+    ``mode="legible"`` (``planning.legible``) needs ``classifier``: it retimes the profile,
+    slowed as little as it must be, so that its predicted execution reads as ``style`` with
+    P >= ``min_legibility`` (default ``legible.MIN_LEGIBILITY``); ``closest`` with
+    ``min_legibility`` does the same.
 
     Raises ``UnknownRobot``/``UnknownPlane``, ``InvalidArgument`` (mode, rate, length,
-    profile), ``UnreachablePath`` (IK), ``InfeasibleProfile`` (``exact`` mode) or
-    ``RetimingFailed``. Arguments are checked before any work is done.
+    profile, style, min_legibility), ``UnreachablePath`` (IK), ``InfeasibleProfile``
+    (``exact`` mode) or ``RetimingFailed``. Arguments are checked before any work is done.
     """
     mode = check_mode(mode)
     rate = check_control_rate(control_rate)
     if validate:
         repetitions = check_repetitions(repetitions)
+    legible = mode == "legible" or (mode == "closest" and min_legibility is not None)
+    if min_legibility is not None:
+        if mode not in ("closest", "legible"):
+            raise InvalidArgument(f"min_legibility applies to modes closest and legible, not "
+                                  f"{mode}")
+        min_legibility = check_min_legibility(min_legibility)
+    if legible and classifier is None:
+        raise InvalidArgument(f"mode {mode} with a legibility floor needs a classifier "
+                              f"(speed, dt) -> P(careful)")
+    if classifier is not None:
+        style = check_style(style or getattr(profile, "style", None))
     if not isinstance(robot, Robot | str):
         raise InvalidArgument(f"robot must be a robots.Robot or a robot's name, got "
                               f"{type(robot).__name__}")
@@ -102,11 +142,24 @@ def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest"
     joints = joint_path(arm, path)
     clock = _lap(timings, "ik", clock)
     cancellation.check()
-    retiming = retime(joints, desired, mode=mode, control_rate=rate)
+    search = None
+    if legible:
+        search = legible_retime(arm, joints, desired, style, classifier,
+                                min_legibility or MIN_LEGIBILITY, rate)
+        retiming = search.retiming
+    else:
+        retiming = retime(joints, desired, mode=mode, control_rate=rate)
     clock = _lap(timings, "retime", clock)
     cancellation.check()
     metrics = distortion(desired, retiming.trajectory, arm.limits, retiming.duration,
                          float(retiming.parametrization.sdot.max()))
+    readings = None
+    if classifier is not None:
+        trajectory = retiming.trajectory
+        readings = PlanLegibility(
+            style, read(*desired_speed(desired), style, classifier, judge),
+            read(tangential_speed(trajectory.hand_positions, 1.0 / trajectory.control_rate),
+                 1.0 / trajectory.control_rate, style, classifier, judge), search)
     _lap(timings, "metrics", clock)
     # retime's own split: its sampling at the control rate is reported as a stage of its own.
     timings["sampling"] = retiming.timings.get("sampling", 0.0)
@@ -115,8 +168,7 @@ def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest"
     if validate:
         clock = time.perf_counter()
         checked = validation.validate(arm, desired, retiming.trajectory, repetitions, seed,
-                                      classifier=classifier,
-                                      style=style or getattr(profile, "style", None))
+                                      classifier=classifier, style=style, judge=judge)
         _lap(timings, "simulation", clock)
     timings["total"] = sum(timings.values())
 
@@ -124,12 +176,15 @@ def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest"
         robot=arm.name, plane=plane, mode=mode, status=retiming.status, length=path.length,
         desired=desired, trajectory=retiming.trajectory, duration=retiming.duration,
         envelope=retiming.envelope, distortion=metrics, bindings=retiming.bindings,
-        time_scale=retiming.time_scale, warnings=tuple(plan_warnings(retiming, desired, metrics)),
-        timings=MappingProxyType(timings), validation=checked,
+        time_scale=search.slow_down if search is not None else retiming.time_scale,
+        warnings=tuple(plan_warnings(retiming, desired, metrics, search, readings)),
+        timings=MappingProxyType(timings), validation=checked, legibility=readings,
     )
 
 
-def plan_warnings(retiming: Retiming, desired: DesiredMotion, metrics: Distortion) -> list[str]:
+def plan_warnings(retiming: Retiming, desired: DesiredMotion, metrics: Distortion,
+                  search: LegibleSearch | None = None,
+                  readings: PlanLegibility | None = None) -> list[str]:
     """Where and why the planned motion departs from the desired one, one sentence each."""
     notes = []
     if desired.resampled_from is not None:
@@ -150,6 +205,8 @@ def plan_warnings(retiming: Retiming, desired: DesiredMotion, metrics: Distortio
     elif retiming.mode == "scaled" and retiming.status is RetimeStatus.LIMITED:
         notes.append(f"the profile is slowed uniformly by a factor {retiming.time_scale:.2f} to "
                      f"fit the joint limits ({shape}); {_binding_text(retiming.bindings)}")
+    elif search is not None:
+        notes.append(legible_note(search, readings, desired, shape))
     elif retiming.mode == "closest" and retiming.status is RetimeStatus.LIMITED:
         for first, last in _cut_spans(retiming):
             # The span runs from the last node still on the desired profile to the first one
@@ -162,6 +219,30 @@ def plan_warnings(retiming: Retiming, desired: DesiredMotion, metrics: Distortio
                          f"{_binding_text(inside)}")
         notes.append(f"closest feasible profile: {shape}")
     return notes
+
+
+def legible_note(search: LegibleSearch, readings: PlanLegibility, desired: DesiredMotion,
+                 shape: str) -> str:
+    """What the legible search chose and why, or why it could not keep the style."""
+    wanted = readings.style.replace("_", " ")
+    first = search.candidates[0]
+    predictions = len(search.candidates[-1].legibility)
+    tried = (f"the closest retiming of the profile itself read P {first.score:.2f}"
+             if search.slow_down != 1.0 else "")
+    if search.reached:
+        if search.slow_down == 1.0:
+            return (f"legible: the closest retiming's predicted execution reads as {wanted} "
+                    f"(P {search.score:.2f} >= {search.min_legibility:g}) without slowing it")
+        return (f"legible: the profile is slowed by {search.slow_down:g} so that its predicted "
+                f"execution reads as {wanted} (P {search.score:.2f} >= "
+                f"{search.min_legibility:g}, the lowest over {predictions} predicted "
+                f"executions); {tried} ({shape})")
+    return (f"legible: no slow-down up to {search.candidates[-1].slow_down:g} makes the "
+            f"predicted execution read as {wanted} with P >= {search.min_legibility:g}; kept "
+            f"the best, slowed by {search.slow_down:g} (P {search.score:.2f}). The desired "
+            f"profile itself reads P {readings.desired.classifier:.2f}; the arm's "
+            f"time-optimal movement over this path takes {search.time_optimal_duration:.2f} s, "
+            f"the desired one {desired.duration:.2f} s ({shape})")
 
 
 def _cut_spans(retiming: Retiming) -> list[tuple[int, int]]:
@@ -201,4 +282,4 @@ def _lap(timings: dict[str, float], name: str, since: float) -> float:
     return now
 
 
-__all__ = ["MODES", "Plan", "plan", "plan_warnings"]
+__all__ = ["MODES", "Plan", "PlanLegibility", "plan", "plan_warnings"]

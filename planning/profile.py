@@ -29,7 +29,7 @@ Three things are done to a profile here, once, for every retiming mode:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Protocol
 
 import numpy as np
@@ -72,6 +72,14 @@ class DesiredMotion:
     @property
     def duration(self) -> float:
         return float(self.time[-1])
+
+    def slowed(self, factor: float) -> DesiredMotion:
+        """The same motion played ``factor`` (>= 1) times slower: every instant is ``factor``
+        times later and every speed ``factor`` times lower, so the path is the same and the
+        shape in normalized time (time to peak over duration, mean over peak) is unchanged."""
+        return replace(self, time=frozen(self.time * factor), speed=frozen(self.speed / factor),
+                       dt=self.dt * factor,
+                       ramps=(self.ramps[0] * factor, self.ramps[1] * factor))
 
     def speed_at(self, t) -> np.ndarray:
         """Desired speed at times ``t`` [s], linear between samples and 0 outside."""

@@ -3,12 +3,12 @@
 Every speed is the end effector's tangential speed computed from positions with the same
 filter (a Savitzky-Golay derivative), on the execution's time base, so the desired, planned
 and executed signals are compared like for like. ``planning`` does not import ``generative``:
-the legibility measure takes the carefulness classifier as a callable from the composing layer.
+the legibility measures take the two judges as callables from the composing layer
+(``planning.legibility``).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -16,14 +16,13 @@ import numpy as np
 from scipy.signal import savgol_filter
 
 from planning.errors import InvalidArgument
+from planning.legibility import Classifier, legibility
 from planning.metrics import pearson
 from planning.profile import DesiredMotion
 from planning.trajectory import JointTrajectory
 
 FILTER_WINDOW = 0.09  # [s]: long enough to smooth marker-like noise, short against a movement
 FILTER_ORDER = 3
-
-Classifier = Callable[[np.ndarray, float], float]  # (speed [m/s], dt [s]) -> P(careful)
 
 
 class Execution(Protocol):
@@ -48,7 +47,8 @@ class TrackingMetrics:
     torque_fraction: float  # largest |torque| / effort limit over joints and time
     torque_joint: str  # the joint where that happens
     limits_exceeded: tuple[str, ...]  # joints that left their position range
-    legibility: float | None  # P(requested style) of the executed speed, if a classifier ran
+    legibility: float | None  # P(requested style) of the executed speed by the classifier
+    legibility_style_judge: float | None  # ... by the second judge, if one was given
 
     def as_dict(self) -> dict:
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
@@ -107,12 +107,13 @@ def tracking_metrics(desired: DesiredMotion, planned: JointTrajectory, execution
                      *, effort: np.ndarray | None = None, position_lower: np.ndarray | None = None,
                      position_upper: np.ndarray | None = None,
                      classifier: Classifier | None = None,
-                     style: str | None = None) -> TrackingMetrics:
+                     style: str | None = None,
+                     judge: Classifier | None = None) -> TrackingMetrics:
     """Compare an execution with its plan and the desired profile.
 
     ``effort`` [N m], ``position_lower``/``position_upper`` [rad] are the robot's limits for the
     torque and joint-range checks; ``classifier`` with ``style`` ("careful" / "not_careful")
-    gives the legibility.
+    gives the legibility, ``judge`` (with the classifier) the second judge's.
     """
     time = np.asarray(execution.time, float)
     if time.size < 3:
@@ -147,13 +148,11 @@ def tracking_metrics(desired: DesiredMotion, planned: JointTrajectory, execution
                                                                + tolerance)
         exceeded = tuple(name for name, bad in zip(planned.joint_names, out.any(axis=0),
                                                    strict=True) if bad)
-    legibility = None
+    legible = second = None
     if classifier is not None:
-        if style not in ("careful", "not_careful"):
-            raise InvalidArgument(f"legibility needs style 'careful' or 'not_careful', got "
-                                  f"{style!r}")
-        p_careful = float(classifier(v_executed, dt))
-        legibility = p_careful if style == "careful" else 1.0 - p_careful
+        legible = legibility(classifier(v_executed, dt), style)
+        if judge is not None:
+            second = legibility(judge(v_executed, dt), style)
 
     peak_planned = float(v_planned.max())
     return TrackingMetrics(
@@ -170,7 +169,8 @@ def tracking_metrics(desired: DesiredMotion, planned: JointTrajectory, execution
         torque_fraction=torque_fraction,
         torque_joint=torque_joint,
         limits_exceeded=exceeded,
-        legibility=legibility,
+        legibility=legible,
+        legibility_style_judge=second,
     )
 
 

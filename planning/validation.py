@@ -49,11 +49,13 @@ def check_repetitions(repetitions) -> int:
 
 def validate(robot: Robot, desired: DesiredMotion, trajectory: JointTrajectory,
              repetitions: int = 1, seed: int = 0, classifier: Classifier | None = None,
-             style: str | None = None, perturb: bool | None = None) -> Validation:
+             style: str | None = None, perturb: bool | None = None,
+             judge: Classifier | None = None) -> Validation:
     """Simulate ``trajectory`` ``repetitions`` times and measure each execution.
 
-    ``perturb`` defaults to True when there are several repetitions and False for one, where
-    the nominal robot gives the prediction.
+    ``classifier`` and ``judge`` (``planning.legibility``) add the executed legibility for
+    ``style``. ``perturb`` defaults to True when there are several repetitions and False for
+    one, where the nominal robot gives the prediction.
     """
     repetitions = check_repetitions(repetitions)
     if perturb is None:
@@ -71,7 +73,7 @@ def validate(robot: Robot, desired: DesiredMotion, trajectory: JointTrajectory,
         tracking_metrics(desired, trajectory, e, effort=limits.effort,
                          position_lower=limits.position_lower,
                          position_upper=limits.position_upper,
-                         classifier=classifier, style=style)
+                         classifier=classifier, style=style, judge=judge)
         for e in executions
     )
     return Validation(tuple(executions), metrics, median_metrics(list(metrics)),

@@ -22,6 +22,8 @@ from service.schemas import (
     Distortion,
     Envelope,
     JointUsage,
+    Legibility,
+    LegibilityReading,
     Profile,
     RosDuration,
     RosHeader,
@@ -98,8 +100,8 @@ def run(resources: Resources, request: TrajectoryRequest) -> Outcome:
     plan = planning.plan(robot, request.plane, profile, mode=request.mode,
                          control_rate=request.control_rate, length=request.length,
                          validate=request.validate_, repetitions=request.repetitions,
-                         seed=request.seed, classifier=resources.classifier.predict_proba,
-                         style=profile.style)
+                         seed=request.seed, classifier=resources.judges[0], style=profile.style,
+                         judge=resources.judges[1], min_legibility=request.min_legibility)
     for stage in ("ik", "retime", "sampling", "simulation"):
         if stage in plan.timings:
             key = "trajectory_sampling" if stage == "sampling" else stage
@@ -166,6 +168,30 @@ def _tracking(values: dict) -> Tracking:
     return Tracking(**clean)
 
 
+def legibility_body(outcome: Outcome) -> Legibility:
+    readings = outcome.plan.legibility
+    search = readings.search
+
+    def rounded(value):
+        return round(value, DIGITS) if value is not None and np.isfinite(value) else None
+
+    def reading(classifier, style_judge) -> LegibilityReading:
+        return LegibilityReading(classifier=rounded(classifier), style_judge=rounded(style_judge))
+
+    executed = None
+    if outcome.validation is not None:
+        median = outcome.validation.median
+        executed = reading(median["legibility"], median["legibility_style_judge"])
+
+    return Legibility(style=readings.style,
+                      desired=reading(readings.desired.classifier, readings.desired.style_judge),
+                      planned=reading(readings.planned.classifier, readings.planned.style_judge),
+                      executed=executed,
+                      slow_down=search.slow_down if search is not None else 1.0,
+                      min_legibility=search.min_legibility if search is not None else None,
+                      reached=search.reached if search is not None else None)
+
+
 def response_body(outcome: Outcome, request: TrajectoryRequest,
                   frame_id: str) -> TrajectoryResponse:
     plan = outcome.plan
@@ -189,6 +215,7 @@ def response_body(outcome: Outcome, request: TrajectoryRequest,
                     for j, v, a in zip(d.joint_names, d.peak_velocity_fraction,
                                        d.peak_acceleration_fraction, strict=True)],
             limit_tolerance=TRAJECTORY_TOLERANCE),
+        legibility=legibility_body(outcome),
         validation=validation,
         warnings=request_notes(request) + list(plan.warnings),
         timings={k: round(v, DIGITS) for k, v in outcome.timings.items()},

@@ -1,10 +1,12 @@
 """The paper's robot assessment, in simulation.
 
 Three careful and three not-careful profiles from the generator (ProfileC1..3, ProfileNC1..3,
-chosen by seed), on the three planes, ten repetitions each, on both robots: 360 executions.
-Writes ``results.csv`` (one row per execution), the paper's figures (4/5: executed speed
-against the desired one per plane; 6: boxplots of executed peak speed with the desired peaks;
-7: boxplots of the Pearson correlation) and ``summary.md``.
+chosen by seed), on the three planes, ten repetitions each, on both robots: 360 executions per
+retiming mode. Writes ``results.csv`` (one row per execution), the paper's figures (4/5:
+executed speed against the desired one per plane; 6: boxplots of executed peak speed with the
+desired peaks; 7: boxplots of the Pearson correlation) for the first mode, and ``summary.md``;
+with several modes (``closest`` and ``legible``), the summary compares their legibility side by
+side, by both judges, and ``legibility.png`` draws it.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import numpy as np
 
 import planning
 import robots
+from planning.legible import MIN_LEGIBILITY, SLOW_DOWNS
 from planning.validation import validate
 from robots.spec import PLANE_NAMES
 
@@ -32,13 +35,19 @@ PAPER = {
 STYLES = ("careful", "not_careful")
 PROFILES_PER_STYLE = 3
 COLUMNS = (
-    "robot", "plane", "profile", "style", "repetition", "seed", "desired_duration",
+    "mode", "robot", "plane", "profile", "style", "repetition", "seed", "desired_duration",
     "planned_duration", "pearson", "pearson_desired", "pearson_aligned", "peak_desired",
     "peak_planned", "peak_executed", "peak_executed_over_planned", "peak_executed_over_desired",
     "delay", "speed_rmse", "path_deviation", "torque_fraction", "torque_joint",
-    "limits_exceeded", "legibility", "plan_pearson", "peak_planned_over_desired", "binding",
+    "limits_exceeded", "legibility", "legibility_style_judge", "desired_legibility",
+    "desired_legibility_style_judge", "planned_legibility", "planned_legibility_style_judge",
+    "slow_down", "legible_reached", "time_optimal_duration", "plan_pearson",
+    "peak_planned_over_desired", "binding",
 )
-"""``results.csv``'s columns; every peak ratio is named for what it divides."""
+"""``results.csv``'s columns; every peak ratio is named for what it divides; ``legibility*`` is
+P(requested style) of the executed movement (``desired_``/``planned_``: of the desired/planned
+one) by the classifier, ``*_style_judge`` by the second judge."""
+LEGIBLE_GOAL = 0.8  # the executed legibility the legible mode is meant to keep (issue 14)
 
 
 @dataclass(frozen=True)
@@ -68,50 +77,82 @@ def cases(named: dict, robot_names=None, planes=None, profile_names=None) -> lis
 
 
 def run(out: Path, sampler, classifier=None, repetitions: int = 10, seed: int = 0,
-        robot_names=None, planes=None, profile_names=None, progress=None) -> dict:
-    """Run the experiment and write every file into ``out``; returns what it wrote."""
+        robot_names=None, planes=None, profile_names=None, progress=None,
+        modes=("closest",), judge=None) -> dict:
+    """Run the experiment in each of ``modes`` and write every file into ``out``; returns what
+    it wrote. ``classifier`` and ``judge`` (objects with ``predict_proba``) give the
+    legibility; the ``legible`` mode needs the classifier. Case i is validated with seeds
+    ``seed + 1000 i + repetition`` in every mode, so the modes are compared on the same
+    perturbed robots."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     started = clock.perf_counter()
     named = profiles(sampler, seed)
     todo = cases(named, robot_names, planes, profile_names)
     rows, curves = [], []
-    predict = classifier.predict_proba if classifier is not None else None
-    for index, case in enumerate(todo):
-        robot = robots.get_robot(case.robot)
-        plan = planning.plan(robot, case.plane, case.profile)
-        check = validate(robot, plan.desired, plan.trajectory, repetitions,
-                         seed=seed + 1000 * index, classifier=predict, style=case.style,
-                         perturb=True)
-        binding = plan_binding(plan)
-        for rep, metrics in enumerate(check.metrics):
-            row = {
-                "robot": case.robot, "plane": case.plane, "profile": case.profile_name,
-                "style": case.style, "repetition": rep + 1,
-                "seed": seed + 1000 * index + rep,
-                "desired_duration": plan.desired.duration,
-                "planned_duration": plan.trajectory.duration,
-                **{k: v for k, v in metrics.as_dict().items() if k != "peak_ratio"},
-                "peak_executed_over_planned": metrics.peak_ratio,
-                "peak_executed_over_desired": metrics.peak_executed / metrics.peak_desired,
-                "plan_pearson": plan.distortion.pearson,
-                "peak_planned_over_desired": plan.distortion.peak_speed_ratio,
-                "binding": binding,
-            }
-            row["limits_exceeded"] = ";".join(metrics.limits_exceeded)
-            rows.append(row)
-        curves.append((case, plan, check))
-        if progress is not None:
-            progress(repetitions)
+    from service.resources import unreadable_as_nan
+
+    predict = unreadable_as_nan(classifier.predict_proba) if classifier is not None else None
+    second = unreadable_as_nan(judge.predict_proba) if judge is not None else None
+    for mode in modes:
+        for index, case in enumerate(todo):
+            robot = robots.get_robot(case.robot)
+            plan = planning.plan(robot, case.plane, case.profile, mode=mode,
+                                 classifier=predict, style=case.style, judge=second)
+            check = validate(robot, plan.desired, plan.trajectory, repetitions,
+                             seed=seed + 1000 * index, classifier=predict, style=case.style,
+                             perturb=True, judge=second)
+            rows.extend(case_rows(mode, case, plan, check, seed + 1000 * index))
+            if mode == modes[0]:
+                curves.append((case, plan, check))
+            if progress is not None:
+                progress(repetitions)
     files = {"results": out / "results.csv"}
     write_csv(files["results"], rows)
     from service import experiment_figures
 
-    files.update(experiment_figures.draw_all(out, rows, curves))
+    first = [r for r in rows if r["mode"] == modes[0]]
+    files.update(experiment_figures.draw_all(out, first, curves))
+    if len(modes) > 1 and predict is not None:
+        files["legibility"] = experiment_figures.draw_legibility(out, rows, modes)
     files["summary"] = out / "summary.md"
     files["summary"].write_text(summary(rows, clock.perf_counter() - started, repetitions,
-                                        seed))
+                                        seed, modes))
     return {"files": files, "rows": len(rows), "seconds": clock.perf_counter() - started}
+
+
+def case_rows(mode: str, case: Case, plan, check, first_seed: int) -> list[dict]:
+    """One ``results.csv`` row per repetition of ``case`` planned in ``mode``."""
+    binding = plan_binding(plan)
+    readings = plan.legibility
+    search = readings.search if readings is not None else None
+    rows = []
+    for rep, metrics in enumerate(check.metrics):
+        row = {
+            "mode": mode,
+            "robot": case.robot, "plane": case.plane, "profile": case.profile_name,
+            "style": case.style, "repetition": rep + 1,
+            "seed": first_seed + rep,
+            "desired_duration": plan.desired.duration,
+            "planned_duration": plan.trajectory.duration,
+            **{k: v for k, v in metrics.as_dict().items() if k != "peak_ratio"},
+            "peak_executed_over_planned": metrics.peak_ratio,
+            "peak_executed_over_desired": metrics.peak_executed / metrics.peak_desired,
+            "plan_pearson": plan.distortion.pearson,
+            "peak_planned_over_desired": plan.distortion.peak_speed_ratio,
+            "binding": binding,
+            "slow_down": search.slow_down if search is not None else 1.0,
+            "legible_reached": "" if search is None else str(search.reached).lower(),
+            "time_optimal_duration": plan.envelope.duration,
+        }
+        if readings is not None:
+            for stage in ("desired", "planned"):
+                reading = getattr(readings, stage)
+                row[f"{stage}_legibility"] = reading.classifier
+                row[f"{stage}_legibility_style_judge"] = reading.style_judge
+        row["limits_exceeded"] = ";".join(metrics.limits_exceeded)
+        rows.append(row)
+    return rows
 
 
 def plan_binding(plan) -> str:
@@ -165,13 +206,17 @@ def shortfall_causes(group: list[dict]) -> str:
     return "; ".join(causes) if causes else "none"
 
 
-def summary(rows: list[dict], seconds: float, repetitions: int, seed: int) -> str:
+def summary(rows: list[dict], seconds: float, repetitions: int, seed: int,
+            modes=("closest",)) -> str:
+    everything, rows = rows, [r for r in rows if r.get("mode", modes[0]) == modes[0]]
     lines = [
         "# gesto: the paper's robot assessment in simulation",
         "",
-        f"{len(rows)} executions ({repetitions} repetitions each), seed {seed}, "
+        f"{len(everything)} executions ({repetitions} repetitions each), seed {seed}, "
         f"{seconds:.0f} s. Profiles ProfileC1..3 and ProfileNC1..3 from the shipped generative "
-        "model; retiming mode `closest`; MuJoCo with each robot's controller model. Pearson is "
+        f"model; retiming mode{'s' if len(modes) > 1 else ''} "
+        f"{', '.join(f'`{m}`' for m in modes)}; MuJoCo with each robot's controller model. "
+        f"The tables up to the legibility section are mode `{modes[0]}`'s. Pearson is "
         "planned against executed speed (the paper's measure); the two peak columns are the "
         "CSV's `peak_executed_over_desired` and `peak_executed_over_planned`.",
         "",
@@ -197,9 +242,90 @@ def summary(rows: list[dict], seconds: float, repetitions: int, seed: int) -> st
     for finding in paper_findings(rows):
         lines.append(f"| {finding.section} | {finding.claim} | {finding.simulated} | "
                      f"{'agrees' if finding.agrees else 'disagrees'} | {finding.reason} |")
+    if any(r.get("legibility") is not None for r in everything):
+        lines += ["", *legibility_table(everything, modes)]
     lines += ["", "Figures: `velocity_<robot>_<style>.png` (the paper's Figures 4 and 5), "
-              "`peaks_<robot>.png` (Figure 6), `pearson_<robot>.png` (Figure 7).", ""]
+              "`peaks_<robot>.png` (Figure 6), `pearson_<robot>.png` (Figure 7)"
+              + (", `legibility.png` (the legibility table)" if len(modes) > 1 else "")
+              + ".", ""]
     return "\n".join(lines)
+
+
+def _median_of(rows: list[dict], column: str) -> float:
+    """The median of ``column`` over ``rows``; NaN where a judge gave no reading."""
+    values = [r[column] for r in rows]
+    return float("nan") if any(v is None for v in values) else float(np.median(values))
+
+
+def _per_profile(group: list[dict], column: str) -> dict[str, float]:
+    return {name: _median_of(part, column) for (name,), part in _group(group, "profile").items()}
+
+
+def legibility_table(rows: list[dict], modes) -> list[str]:
+    """Executed legibility per robot, plane and style in each mode, by both judges: the
+    median over every execution, and the worst profile's median; then whether the last mode
+    keeps every profile at ``LEGIBLE_GOAL`` by both, and why not where it does not."""
+    head = " | ".join(f"{m}: median (worst profile), classifier / style judge" for m in modes)
+    lines = [
+        f"## Legibility: {' against '.join(f'`{m}`' for m in modes)}",
+        "",
+        "P(requested style) of the executed movements, by the classifier (the one `legible` "
+        "steers by) and by the independent style judge (never steered by). Kept: every "
+        f"profile's median execution reads as its style with P >= {LEGIBLE_GOAL} by both "
+        f"judges in mode `{modes[-1]}`.",
+        "",
+        f"| robot | plane | style | {head} | slow-down | kept | why not |",
+        "|---|---|---|" + "---|" * len(modes) + "---|---|---|",
+    ]
+    groups = _group(rows, "robot", "style", "plane")
+    for (robot, style, plane), _ in sorted(
+            groups.items(), key=lambda kv: (kv[0][0], kv[0][1], PLANE_NAMES.index(kv[0][2]))):
+        cells, worst = [], {}
+        for mode in modes:
+            group = [r for r in groups[(robot, style, plane)] if r["mode"] == mode]
+            parts = []
+            for column in ("legibility", "legibility_style_judge"):
+                median = _median_of(group, column)
+                worst[(mode, column)] = _per_profile(group, column)
+                parts.append(f"{median:.2f} ({min(worst[(mode, column)].values()):.2f})")
+            cells.append(" / ".join(parts))
+        last = [r for r in groups[(robot, style, plane)] if r["mode"] == modes[-1]]
+        slow = sorted({r["slow_down"] for r in last})
+        slow_text = f"{slow[0]:g}" if len(slow) == 1 else f"{slow[0]:g}-{slow[-1]:g}"
+        missed = _missed(last, worst, modes[-1])
+        lines.append(f"| {robot} | {plane} | {style} | {' | '.join(cells)} | {slow_text} | "
+                     f"{'no' if missed else 'yes'} | {'; '.join(missed)} |")
+    return lines
+
+
+def _missed(rows: list[dict], worst: dict, mode: str) -> list[str]:
+    """Why each profile that misses ``LEGIBLE_GOAL`` misses it, from what the rows show."""
+    reasons = []
+    for name in sorted({r["profile"] for r in rows}):
+        first = next(r for r in rows if r["profile"] == name)
+        clf = worst[(mode, "legibility")][name]
+        judge = worst[(mode, "legibility_style_judge")][name]
+        if clf >= LEGIBLE_GOAL and not judge < LEGIBLE_GOAL:  # a missing judge counts as met
+            continue
+        if first["legible_reached"] == "false":
+            reasons.append(
+                f"{name}: no slow-down up to {SLOW_DOWNS[-1]:g} reads as the style on the "
+                f"predicted executions (the desired profile itself reads "
+                f"{first['desired_legibility']:.2f} by the classifier; the arm's time-optimal "
+                f"movement takes {first['time_optimal_duration']:.2f} s, the desired "
+                f"{first['desired_duration']:.2f} s)")
+        elif clf >= LEGIBLE_GOAL:
+            reasons.append(f"{name}: the classifier reads it as the style ({clf:.2f}), the style "
+                           f"judge does not ({judge:.2f}): the style is not kept")
+        elif first["legible_reached"] == "true":
+            reasons.append(f"{name}: the search's predicted executions read P >= "
+                           f"{MIN_LEGIBILITY:g}, the perturbed ones here {clf:.2f} by the "
+                           f"classifier (style judge {judge:.2f}): the classifier's reading "
+                           f"of this execution is unstable under the perturbations")
+        else:
+            reasons.append(f"{name}: {clf:.2f} by the classifier, {judge:.2f} by the style "
+                           f"judge, without a legibility floor in mode `{mode}`")
+    return reasons
 
 
 @dataclass(frozen=True)

@@ -110,3 +110,52 @@ def box_figure(out: Path, robot: str, rows: list[dict], key: str, label: str,
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+MODE_COLORS = ("tab:gray", "tab:red", "tab:purple", "tab:cyan")
+
+
+def draw_legibility(out: Path, rows: list[dict], modes) -> Path:
+    """Executed legibility per case (plane, profile) in each mode: the median over the
+    repetitions and their interquartile range, one panel per robot and judge, with the
+    goal line."""
+    from service.experiment import LEGIBLE_GOAL
+
+    plt = _pyplot()
+    robots = sorted({r["robot"] for r in rows})
+    judges = (("legibility", "classifier"), ("legibility_style_judge", "style judge"))
+    fig, axes = plt.subplots(len(robots), 2, figsize=(13, 3.6 * len(robots)), squeeze=False,
+                             sharey=True)
+    for i, robot in enumerate(robots):
+        mine = [r for r in rows if r["robot"] == robot]
+        keys = sorted({(r["plane"], r["profile"]) for r in mine},
+                      key=lambda k: (k[1][:-1], PLANE_NAMES.index(k[0]), k[1]))
+        for j, (column, judge) in enumerate(judges):
+            ax = axes[i][j]
+            for m, mode in enumerate(modes):
+                x, median, low, high = [], [], [], []
+                for n, (plane, profile) in enumerate(keys):
+                    values = [r[column] for r in mine if r["mode"] == mode
+                              and r["plane"] == plane and r["profile"] == profile]
+                    if not values:
+                        continue
+                    q1, q2, q3 = np.percentile(values, [25, 50, 75])
+                    x.append(n + (m - (len(modes) - 1) / 2) * 0.3)
+                    median.append(q2)
+                    low.append(q2 - q1)
+                    high.append(q3 - q2)
+                ax.errorbar(x, median, yerr=[low, high], fmt="o", markersize=4, capsize=2,
+                            color=MODE_COLORS[m % len(MODE_COLORS)], label=mode)
+            ax.axhline(LEGIBLE_GOAL, color="black", linestyle=":", linewidth=1)
+            ax.set_xticks(range(len(keys)), [f"{p[:3]} {n[7:]}" for p, n in keys],
+                          rotation=60, fontsize=7)
+            ax.set_ylim(-0.02, 1.02)
+            ax.set_title(f"{robot}: executed P(style) by the {judge}", fontsize=9)
+            if j == 0:
+                ax.set_ylabel("P(requested style)")
+            ax.legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    path = out / "legibility.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

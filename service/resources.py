@@ -1,4 +1,5 @@
-"""What the service loads once at start-up: the profile sampler, the classifier and the robots."""
+"""What the service loads once at start-up: the profile sampler, the two legibility judges and
+the robots."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from dataclasses import dataclass, field
 
 import robots
 from generative import CarefulnessClassifier, Sampler
+from generative.style_judge import StyleJudge
 from service.settings import Settings
 
 log = logging.getLogger("gesto.service")
@@ -18,9 +20,30 @@ log = logging.getLogger("gesto.service")
 class Resources:
     sampler: Sampler
     classifier: CarefulnessClassifier
+    style_judge: StyleJudge  # the second, independent legibility judge
     robots: dict[str, robots.Robot]
     settings: Settings
     loaded_in: float  # [s]
+
+    @property
+    def judges(self):
+        """(classifier, style judge) as ``planning.legibility`` takes them."""
+        return (unreadable_as_nan(self.classifier.predict_proba),
+                unreadable_as_nan(self.style_judge.predict_proba))
+
+
+def unreadable_as_nan(predict):
+    """``predict`` (speed, dt) -> P(careful), answering NaN for a movement too short for it to
+    read, as ``planning.legibility`` expects of a judge."""
+    from generative.errors import InvalidProfile
+
+    def judge(speed, dt) -> float:
+        try:
+            return float(predict(speed, dt))
+        except InvalidProfile:
+            return float("nan")
+
+    return judge
 
 
 def single_threaded_kernels() -> None:
@@ -38,8 +61,10 @@ def load_resources(settings: Settings) -> Resources:
     single_threaded_kernels()
     sampler = Sampler.load(settings.model_path)
     classifier = CarefulnessClassifier.load(settings.classifier_path or settings.model_path)
+    style_judge = StyleJudge.shipped()  # fitted on the shipped human data (about 1.5 s)
     arms = {name: robots.get_robot(name) for name in robots.list_robots()}
-    return Resources(sampler, classifier, arms, settings, time.perf_counter() - started)
+    return Resources(sampler, classifier, style_judge, arms, settings,
+                     time.perf_counter() - started)
 
 
 @dataclass

@@ -8,7 +8,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 Style = Literal["careful", "not_careful"]
-Mode = Literal["closest", "time_optimal", "scaled", "exact"]
+Mode = Literal["closest", "time_optimal", "scaled", "exact", "legible"]
 TrajectoryFormat = Literal["columnar", "ros"]
 
 
@@ -177,7 +177,13 @@ class TrajectoryRequest(Strict):
                                       description="sample a blended style, 0 to 1")
     profile: UserProfile | None = Field(None, description="use this speed profile instead")
     seed: int = Field(0, ge=0, le=MAX_SEED, description="sampling and simulation seed")
-    mode: Mode = "closest"
+    mode: Mode = Field("closest", description="closest: nearest the profile within the limits; "
+                       "legible: closest, slowed as little as needed for the predicted execution "
+                       "to read as its style; time_optimal; scaled; exact")
+    min_legibility: float | None = Field(
+        None, ge=0.5, le=0.99,
+        description="modes legible (default 0.9) and closest (default: none): the P(style) "
+                    "the predicted execution must reach by the classifier")
     control_rate: float = Field(100.0, ge=10.0, le=1000.0, description="[Hz]")
     length: float | None = Field(None, ge=MIN_LENGTH, le=5.0, description="path length [m]; the "
                                  "plane's own if unset")
@@ -284,12 +290,41 @@ class Tracking(BaseModel):
     torque_fraction: float | None
     torque_joint: str
     limits_exceeded: list[str]
-    legibility: float | None = Field(description="P(requested style) of the executed speed")
+    legibility: float | None = Field(
+        description="P(requested style) of the executed speed, by the classifier")
+    legibility_style_judge: float | None = Field(
+        description="P(requested style) of the executed speed, by the second judge")
 
 
 class Validation(BaseModel):
     repetitions: list[Tracking]
     median: Tracking
+
+
+class LegibilityReading(BaseModel):
+    """P(requested style) of one movement by each judge."""
+
+    classifier: float | None = Field(
+        description="the carefulness classifier (logistic regression on the speed's shape); the "
+                    "legible mode steers by it; null for a movement too short to read")
+    style_judge: float | None = Field(
+        description="the second, independent judge (gradient-boosted trees on timing and "
+                    "smoothness); never steered by; null for a movement too short to read")
+
+
+class Legibility(BaseModel):
+    """Whether the movement reads as its style: desired, planned and executed (the median over
+    the repetitions, when validated), so a caller sees where a style was lost."""
+
+    style: Style
+    desired: LegibilityReading
+    planned: LegibilityReading
+    executed: LegibilityReading | None
+    slow_down: float = Field(description="legible mode: the factor the profile was slowed by "
+                                         "(1 otherwise)")
+    min_legibility: float | None = Field(description="the floor the legible search aimed for")
+    reached: bool | None = Field(description="whether the legible search reached it on its "
+                                             "predicted executions (null without a search)")
 
 
 class TrajectoryResponse(BaseModel):
@@ -302,6 +337,7 @@ class TrajectoryResponse(BaseModel):
     speeds: Speeds
     envelope: Envelope
     distortion: Distortion
+    legibility: Legibility
     validation: Validation | None
     warnings: list[str]
     timings: dict[str, float] = Field(description="seconds per stage")

@@ -1,5 +1,6 @@
 """``gesto experiment``: the paper's robot assessment (both robots, three planes, six
-profiles, ten repetitions each), written as results.csv, figures and summary.md."""
+profiles, ten repetitions each, in each retiming mode asked for), written as results.csv,
+figures and summary.md."""
 
 from __future__ import annotations
 
@@ -18,6 +19,11 @@ def register(subparsers) -> None:
     parser.add_argument("--planes", nargs="+", default=None, help="default: all three")
     parser.add_argument("--profiles", nargs="+", default=None,
                         help="a subset of ProfileC1..3, ProfileNC1..3 (default: all six)")
+    parser.add_argument("--mode", nargs="+", default=["closest"], dest="modes",
+                        choices=("closest", "legible", "scaled", "time_optimal"),
+                        help="retiming modes, each run on the same cases and perturbed robots; "
+                             "with several (e.g. closest legible) the summary compares their "
+                             "legibility side by side (default: closest)")
     parser.add_argument("--checkpoint", type=Path, default=None,
                         help="GAN checkpoint (default: the shipped one)")
     parser.set_defaults(func=run_experiment)
@@ -27,6 +33,7 @@ def run_experiment(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from generative import CarefulnessClassifier, Sampler
+    from generative.style_judge import StyleJudge
     from planning.validation import check_repetitions
     from service import experiment
 
@@ -39,11 +46,14 @@ def run_experiment(args: argparse.Namespace) -> int:
         from planning.errors import InvalidArgument
 
         raise InvalidArgument(f"unknown profile {unknown[0]!r}; known: {', '.join(named)}")
-    total = len(experiment.cases(named, args.robots, args.planes, args.profiles)) * repetitions
+    modes = tuple(dict.fromkeys(args.modes))
+    total = (len(experiment.cases(named, args.robots, args.planes, args.profiles)) * repetitions
+             * len(modes))
     with tqdm(total=total, desc="executions", unit="run") as bar:
         result = experiment.run(args.out, sampler, classifier, repetitions, args.seed,
                                 robot_names=args.robots, planes=args.planes,
-                                profile_names=args.profiles, progress=bar.update)
+                                profile_names=args.profiles, progress=bar.update,
+                                modes=modes, judge=StyleJudge.shipped())
     print(f"{result['rows']} executions in {result['seconds']:.1f} s")
     for name, path in result["files"].items():
         print(f"  {name}: {path}")

@@ -26,7 +26,7 @@ import numpy as np
 STYLES = ("careful", "not_careful")
 # planning.MODES, spelled out so that building the CLI does not import the planner (a test
 # checks they agree).
-MODES = ("closest", "time_optimal", "scaled", "exact")
+MODES = ("closest", "time_optimal", "scaled", "exact", "legible")
 UNIFORM = 1e-6  # relative spread of CSV time steps still counted as uniform
 
 
@@ -56,7 +56,12 @@ def register(subparsers) -> None:
     parser.add_argument("--carefulness", type=float, default=None,
                         help="carefulness in [0, 1], overrides --style when sampling")
     parser.add_argument("--mode", default="closest", choices=MODES,
-                        help="retiming mode (default: closest)")
+                        help="retiming mode (default: closest; legible: closest, slowed as "
+                             "little as needed for the predicted execution to read as its "
+                             "style)")
+    parser.add_argument("--min-legibility", type=float, default=None, dest="min_legibility",
+                        help="modes legible (default 0.9) and closest (default: none): the "
+                             "P(style) the predicted execution must reach")
     parser.add_argument("--control-rate", type=float, default=100.0, dest="control_rate",
                         help="trajectory sampling rate [Hz], 10 to 1000 (default: 100)")
     parser.add_argument("--length", type=float, default=None,
@@ -87,16 +92,20 @@ def run_plan(args: argparse.Namespace) -> int:
             return 2
         c = f", carefulness {args.carefulness:g}" if args.carefulness is not None else ""
         source = f"generative model, {args.style}{c}, seed {args.seed}"
-    classifier = None
-    if args.validate:
-        from generative import CarefulnessClassifier
+    from generative import CarefulnessClassifier
+    from generative.style_judge import StyleJudge
+    from service.resources import unreadable_as_nan
 
-        classifier = CarefulnessClassifier.load().predict_proba
+    classifier = CarefulnessClassifier.load()
+    # A profile from a file has no style of its own: the classifier names it, as the service
+    # does with a profile in a request.
+    style = getattr(profile, "style", None) or classifier.predict(profile.speed, profile.dt)
     result = planning.plan(args.robot, args.plane, profile, mode=args.mode,
                            control_rate=args.control_rate, length=args.length,
                            validate=args.validate, repetitions=args.repetitions,
-                           seed=args.seed, classifier=classifier,
-                           style=getattr(profile, "style", None))
+                           seed=args.seed, classifier=unreadable_as_nan(classifier.predict_proba),
+                           style=style, judge=unreadable_as_nan(StyleJudge.shipped().predict_proba),
+                           min_legibility=args.min_legibility)
     if args.plot is not None:
         from planning.errors import InvalidArgument
         from planning.figures import plot_speeds
@@ -212,6 +221,8 @@ def summary(result, source: str) -> str:
     lines.append(f"  trajectory: {traj.time.size} ticks at {traj.control_rate:g} Hz")
     if result.validation is not None:
         lines.extend(tracking_lines(result.validation))
+    if result.legibility is not None:
+        lines.append(legibility_line(result))
     for note in result.warnings:
         lines.append(f"  note: {note}")
     timing = ", ".join(f"{name} {seconds * 1000:.1f} ms"
@@ -245,6 +256,43 @@ def tracking_lines(checked) -> list[str]:
     if m["limits_exceeded"]:
         lines.append(f"    joint range exceeded: {', '.join(m['limits_exceeded'])}")
     return lines
+
+
+def legibility_line(result) -> str:
+    """P(style) of the desired, planned and executed movement by both judges."""
+    readings = result.legibility
+
+    def p(value) -> str:
+        return "-" if value is None or not math.isfinite(value) else f"{value:.2f}"
+
+    pairs = [("desired", readings.desired.classifier, readings.desired.style_judge),
+             ("planned", readings.planned.classifier, readings.planned.style_judge)]
+    if result.validation is not None:
+        m = result.validation.median
+        pairs.append(("executed", m["legibility"], m["legibility_style_judge"]))
+    text = ", ".join(f"{name} {p(a)}/{p(b)}" for name, a, b in pairs)
+    return (f"  legibility P({readings.style.replace('_', ' ')}) by classifier/style judge: "
+            f"{text}")
+
+
+def legibility_json(result) -> dict | None:
+    readings = result.legibility
+    if readings is None:
+        return None
+    search = readings.search
+    executed = None
+    if result.validation is not None:
+        m = result.validation.median
+        executed = {"classifier": m["legibility"], "style_judge": m["legibility_style_judge"]}
+    return {
+        "style": readings.style,
+        "desired": readings.desired.as_dict(),
+        "planned": readings.planned.as_dict(),
+        "executed": executed,
+        "slow_down": result.time_scale if search is not None else 1.0,
+        "min_legibility": search.min_legibility if search is not None else None,
+        "reached": search.reached if search is not None else None,
+    }
 
 
 def _strict(value):
@@ -294,6 +342,7 @@ def plan_json(result, source: str) -> dict:
             "time_optimal_duration": result.envelope.duration,
         },
         "metrics": result.distortion.as_dict(),
+        "legibility": legibility_json(result),
         "bindings": [
             {"joint": b.joint, "quantity": b.quantity, "start": b.start, "end": b.end}
             for b in result.bindings

@@ -55,8 +55,8 @@ def test_bad_profile_period(dt):
 
 @pytest.mark.parametrize("mode", ["fastest", "", None, "Closest"])
 def test_unknown_mode(mode):
-    with pytest.raises(InvalidArgument,
-                       match=r"^mode must be one of closest, time_optimal, scaled, exact; got"):
+    with pytest.raises(InvalidArgument, match=r"^mode must be one of closest, time_optimal, "
+                                              r"scaled, exact, legible; got"):
         plan("baxter", "frontal", PROFILE, mode=mode)
 
 
