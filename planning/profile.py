@@ -131,20 +131,22 @@ def rescale(profile: Profile, length: float) -> DesiredMotion:
         time = np.linspace(0.0, duration, MAX_PLANNED_SAMPLES)
         speed = np.interp(time, np.arange(resampled_from) * dt, speed)
         dt = duration / (MAX_PLANNED_SAMPLES - 1)
-    speed = np.where(speed < REST_SPEED * speed.max(), 0.0, speed)
-    time, speed, ramps = to_rest(time, speed)
-    travelled = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(time))])
-    scale = float(length) / float(travelled[-1]) if travelled[-1] > 0 else math.inf
-    if not math.isfinite(scale):
+    peak = float(speed.max())
+    # Shape first, amplitude last: speeds near the float maximum stay finite when integrated.
+    unit = np.where(speed < REST_SPEED * peak, 0.0, speed / peak)
+    time, unit, ramps = to_rest(time, unit)
+    travelled = np.concatenate([[0.0], np.cumsum(0.5 * (unit[1:] + unit[:-1]) * np.diff(time))])
+    factor = float(length) / float(travelled[-1]) if travelled[-1] > 0 else math.inf
+    if not math.isfinite(factor):
         raise InvalidArgument("profile speed is zero throughout: it covers no distance")
-    arc = travelled * scale
+    arc = travelled * factor
     arc[-1] = float(length)  # exact, not up to round-off
     return DesiredMotion(
         time=frozen(time),
-        speed=frozen(speed * scale),
+        speed=frozen(unit * factor),
         arc_length=frozen(arc),
         length=float(length),
-        scale=scale,
+        scale=factor / peak,
         dt=float(dt),
         ramps=ramps,
         resampled_from=resampled_from,

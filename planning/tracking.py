@@ -55,7 +55,16 @@ class TrackingMetrics:
 
 
 def tangential_speed(positions: np.ndarray, dt: float) -> np.ndarray:
-    """|dp/dt| [m/s] of positions (k, 3) sampled every ``dt`` [s], Savitzky-Golay filtered."""
+    """|dp/dt| [m/s] of positions (k, 3) sampled every ``dt`` [s], Savitzky-Golay filtered.
+
+    The series is extended past its ends by mirroring (zero velocity at the end samples):
+    every movement measured here starts and ends at rest (the desired and planned ones by
+    construction, an execution from a held start and through its settling time). Fitting the
+    end windows' cubic instead (``mode="interp"``) extrapolates the sensor noise: with the
+    spec's 0.1 mm on the hand, its slope at the first sample reached 6-10% of a slow
+    movement's peak, above the 5% at which the legibility judges take a movement to start,
+    and moved their reading of one execution from 0.99 to 0.43.
+    """
     positions = np.asarray(positions, dtype=float)
     window = round(FILTER_WINDOW / dt) | 1
     window = max(window, FILTER_ORDER + 2 | 1)
@@ -63,7 +72,7 @@ def tangential_speed(positions: np.ndarray, dt: float) -> np.ndarray:
         velocity = np.gradient(positions, dt, axis=0)
     else:
         velocity = savgol_filter(positions, window, FILTER_ORDER, deriv=1, delta=dt, axis=0,
-                                 mode="interp")
+                                 mode="mirror")
     return np.linalg.norm(velocity, axis=1)
 
 

@@ -152,6 +152,21 @@ class UserProfile(Strict):
         return values
 
 
+# min_legibility is for the modes that search for legibility; JSON Schema says so, so that a
+# client (or a fuzzer) knows a floor with another mode is invalid before sending it.
+FLOOR_MODES = ("closest", "legible")
+FLOOR_NEEDS_ITS_MODE = {
+    "if": {"required": ["min_legibility"],
+           "properties": {"min_legibility": {"not": {"type": "null"}}}},
+    "then": {"properties": {"mode": {"enum": list(FLOOR_MODES)}}},
+}
+
+
+def with_rule(schema: dict, rule: dict) -> dict:
+    """``schema`` with one more ``allOf`` rule."""
+    return {**schema, "allOf": [*schema.get("allOf", []), rule]}
+
+
 TRAJECTORY_EXAMPLE = {"robot": "baxter", "plane": "frontal", "style": "careful", "seed": 0}
 
 
@@ -160,7 +175,7 @@ class TrajectoryRequest(Strict):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True,
                               json_schema_extra={
-        **exactly_one_of("style", "carefulness", "profile"),
+        **with_rule(exactly_one_of("style", "carefulness", "profile"), FLOOR_NEEDS_ITS_MODE),
         "examples": [
         TRAJECTORY_EXAMPLE,
         {"robot": "icub", "plane": "oblique", "carefulness": 0.3, "seed": 7,
@@ -197,6 +212,9 @@ class TrajectoryRequest(Strict):
         if len(given) != 1:
             raise ValueError("give exactly one of style, carefulness or profile"
                              + (f" (got {', '.join(given)})" if given else ""))
+        if self.min_legibility is not None and self.mode not in FLOOR_MODES:
+            raise ValueError(f"min_legibility applies to modes {' and '.join(FLOOR_MODES)}, "
+                             f"not {self.mode}")
         return self
 
 

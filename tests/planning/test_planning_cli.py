@@ -144,3 +144,21 @@ def test_without_the_generative_model_it_says_to_pass_a_profile(capsys, monkeypa
     err = capsys.readouterr().err
     assert err.startswith("gesto plan: the generative model")
     assert "pass --profile FILE" in err
+
+
+def test_legible_mode_says_how_the_style_reads(sampler, capsys):
+    """Baxter's oblique line loses this not-careful profile's style under closest."""
+    arguments = ["plan", "--robot", "baxter", "--plane", "oblique", "--style", "not_careful",
+                 "--seed", "1", "--validate", "--repetitions", "2"]
+    assert main([*arguments, "--mode", "legible", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    legibility = data["legibility"]
+    assert data["mode"] == "legible" and legibility["slow_down"] > 1.0
+    assert legibility["reached"] is True and legibility["min_legibility"] == 0.9
+    assert legibility["executed"]["classifier"] >= 0.8
+    assert main([*arguments, "--mode", "legible"]) == 0
+    text = capsys.readouterr().out
+    assert "legibility P(not careful) by classifier/style judge: desired" in text
+    assert "note: legible: the profile is slowed by" in text
+    assert main([*arguments, "--mode", "exact", "--min-legibility", "0.9"]) == 2
+    assert "min_legibility applies to modes closest and legible" in capsys.readouterr().err

@@ -246,3 +246,19 @@ def test_cut_warnings_are_never_zero_wide(robot):
                 assert float(match[1]) < float(match[2]), warning
                 assert "no joint limit" not in match[3], warning
     assert spans, "no profile was cut: the test says nothing"
+
+
+def test_speeds_near_the_float_maximum_are_planned_as_their_shape():
+    """Finite speeds up to 1.8e308 m/s (schema-valid) are rescaled by their shape: integrating
+    them first would overflow to infinity and lose the movement (found by fuzzing)."""
+    from types import SimpleNamespace
+
+    from planning.profile import rescale
+
+    huge = SimpleNamespace(dt=0.05, speed=np.array([0.0, 1.5e308, 1.7976931348623157e308,
+                                                    1.3e308, 0.0]))
+    small = SimpleNamespace(dt=0.05, speed=huge.speed / 1e308)
+    a, b = rescale(huge, 0.3), rescale(small, 0.3)
+    np.testing.assert_allclose(a.speed, b.speed, rtol=1e-12)
+    np.testing.assert_allclose(a.arc_length, b.arc_length, rtol=1e-12)
+    assert a.arc_length[-1] == 0.3 and np.all(np.isfinite(a.speed))

@@ -7,6 +7,7 @@ import pytest
 
 from planning.profile import rescale
 from planning.tracking import (
+    FILTER_WINDOW,
     delay,
     line_distance,
     median_metrics,
@@ -43,7 +44,21 @@ def test_pearson_of_a_scaled_copy_is_one_and_of_a_mirror_is_minus_one():
 def test_tangential_speed_of_a_constant_velocity_line():
     t = np.arange(100) * DT
     positions = np.outer(t, [0.3, -0.4, 0.0])
-    np.testing.assert_allclose(tangential_speed(positions, DT), 0.5, atol=1e-9)
+    half = round(FILTER_WINDOW / DT) // 2  # the ends are read as rest (mirrored): see below
+    np.testing.assert_allclose(tangential_speed(positions, DT)[half:-half], 0.5, atol=1e-9)
+
+
+def test_sensor_noise_at_rest_is_not_amplified_at_the_ends():
+    """A movement from rest to rest, with marker noise: the ends read as rest, not as the
+    extrapolated slope of the noise (which the judges would take as the movement's start)."""
+    t = np.arange(0.0, 3.0 + 1e-9, DT)
+    s = 0.3 * np.clip((t - 0.5) / 2.0, 0.0, 1.0) ** 2 * (3 - 2 * np.clip((t - 0.5) / 2.0, 0, 1))
+    rng = np.random.default_rng(0)
+    positions = np.outer(s, [1.0, 0.0, 0.0]) + rng.normal(0.0, 1e-4, (t.size, 3))
+    speed = tangential_speed(positions, DT)
+    assert speed[0] == pytest.approx(0.0, abs=1e-12) and speed[-1] == pytest.approx(0.0, abs=1e-12)
+    interior_noise = speed[5:int(0.4 / DT)].max()
+    assert speed[:5].max() <= 1.5 * interior_noise
 
 
 def test_line_distance():

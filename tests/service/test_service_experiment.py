@@ -40,3 +40,28 @@ def test_experiment_command(model_path, tmp_path, capsys):
     assert code == 0
     assert "1 executions" in capsys.readouterr().out
     assert len(list(csv.DictReader((tmp_path / "results.csv").open()))) == 1
+
+
+def test_modes_side_by_side(model_path, tmp_path):
+    from generative.style_judge import StyleJudge
+
+    experiment.run(tmp_path, Sampler.load(model_path), CarefulnessClassifier.load(model_path),
+                   repetitions=2, seed=0, robot_names=["baxter"], planes=["oblique"],
+                   profile_names=["ProfileNC1"], modes=("closest", "legible"),
+                   judge=StyleJudge.shipped())
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    by_mode = {m: [r for r in rows if r["mode"] == m] for m in ("closest", "legible")}
+    assert [len(v) for v in by_mode.values()] == [2, 2]
+    # The same perturbed robots in both modes; only legible slows the profile down.
+    assert [r["seed"] for r in by_mode["closest"]] == [r["seed"] for r in by_mode["legible"]]
+    assert {r["slow_down"] for r in by_mode["closest"]} == {"1"}
+    assert float(by_mode["legible"][0]["slow_down"]) > 1.0
+    for row in rows:
+        for column in ("legibility", "legibility_style_judge", "desired_legibility",
+                       "planned_legibility_style_judge"):
+            assert 0.0 <= float(row[column]) <= 1.0, column
+    summary = (tmp_path / "summary.md").read_text()
+    assert "## Legibility: `closest` against `legible`" in summary
+    line = next(x for x in summary.splitlines() if x.startswith("| baxter | oblique | not_careful"))
+    assert line.split(" | ")[-2] == "yes"
+    assert (tmp_path / "legibility.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
