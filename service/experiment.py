@@ -307,7 +307,17 @@ def _missed(rows: list[dict], worst: dict, mode: str) -> list[str]:
         judge = worst[(mode, "legibility_style_judge")][name]
         if clf >= LEGIBLE_GOAL and not judge < LEGIBLE_GOAL:  # a missing judge counts as met
             continue
-        if first["legible_reached"] == "false":
+        desired = [(judge_name, first[column]) for judge_name, column in
+                   (("classifier", "desired_legibility"),
+                    ("style judge", "desired_legibility_style_judge"))
+                   if first.get(column) is not None and first[column] < LEGIBLE_GOAL]
+        if desired:
+            reasons.append(
+                f"{name}: the desired profile itself does not read as its style ("
+                + ", ".join(f"{j} {p:.2f}" for j, p in desired)
+                + "): the generator's sample is ambiguous, and no retiming of it is expected "
+                  "to read better")
+        elif first["legible_reached"] == "false":
             reasons.append(
                 f"{name}: no slow-down up to {SLOW_DOWNS[-1]:g} reads as the style on the "
                 f"predicted executions (the desired profile itself reads "
@@ -315,8 +325,14 @@ def _missed(rows: list[dict], worst: dict, mode: str) -> list[str]:
                 f"movement takes {first['time_optimal_duration']:.2f} s, the desired "
                 f"{first['desired_duration']:.2f} s)")
         elif clf >= LEGIBLE_GOAL:
-            reasons.append(f"{name}: the classifier reads it as the style ({clf:.2f}), the style "
-                           f"judge does not ({judge:.2f}): the style is not kept")
+            planned = first.get("planned_legibility_style_judge")
+            where = (f"the planned movement reads {planned:.2f} by the style judge, so the "
+                     f"execution through the controller lost it; "
+                     if planned is not None and planned >= LEGIBLE_GOAL else "")
+            reasons.append(f"{name}: the classifier reads the execution as the style "
+                           f"({clf:.2f}), the style judge does not ({judge:.2f}): {where}the "
+                           f"style is not kept, and `legible` does not see it (it steers by the "
+                           f"classifier only)")
         elif first["legible_reached"] == "true":
             reasons.append(f"{name}: the search's predicted executions read P >= "
                            f"{MIN_LEGIBILITY:g}, the perturbed ones here {clf:.2f} by the "
