@@ -13,15 +13,23 @@ class UnreachablePath(PlanningError):
     """IK found no configuration within tolerance at some point of the path."""
 
     def __init__(self, robot: str, s: float, position_error: float, orientation_error: float,
-                 detail: str = ""):
+                 detail: str = "", fraction: float | None = None, point=None,
+                 reason: str = ""):
         self.robot = robot
         self.s = s
         self.position_error = position_error
         self.orientation_error = orientation_error
+        self.fraction = fraction
+        self.point = None if point is None else [float(v) for v in point]
+        self.reason = reason
         extra = f" ({detail})" if detail else ""
+        where = f" ({fraction:.0%} of the path)" if fraction is not None else ""
+        at = (f", point [{', '.join(f'{v:.3f}' for v in self.point)}] m"
+              if self.point is not None else "")
+        why = f"; {reason}" if reason else ""
         super().__init__(
-            f"{robot} cannot reach the path at arc length s = {s:.3f} m: remaining error "
-            f"{position_error * 1000:.1f} mm, {orientation_error:.2f} deg{extra}"
+            f"{robot} cannot reach the path at arc length s = {s:.3f} m{where}{at}: remaining "
+            f"error {position_error * 1000:.1f} mm, {orientation_error:.2f} deg{extra}{why}"
         )
 
 

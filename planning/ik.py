@@ -1,7 +1,8 @@
 """Stage 3: inverse kinematics along a Cartesian path, giving a smooth joint path q(s).
 
-Each grid point is solved by damped least squares on the 6-D pose error, warm-started from its
-neighbour so the arm stays on one IK branch. Joints that would cross a limit are clamped and
+Each grid point is solved by damped least squares on the 6-D pose error (the 3-D position
+error when the path leaves the orientation free), warm-started from its neighbour so the arm
+stays on one IK branch. Joints that would cross a limit are clamped and
 taken out of the step (a small active set), and the redundant degrees of freedom are pulled
 towards the start configuration in the Jacobian's null space. The solutions are joined by a
 cubic spline in arc length (toppra's ``SplineInterpolator``), which gives q'(s) and q''(s).
@@ -36,7 +37,11 @@ NULLSPACE_GAIN = 0.2  # fraction of the distance to the rest posture closed per 
 # towards the rest posture acts only in the first iterations, then plain Newton steps polish.
 NULLSPACE_ITERATIONS = 1
 MAX_STEP = 0.2  # [rad] per iteration: keeps Newton steps inside the linear region
-_DAMPING_EYE = DAMPING * np.eye(6)
+_DAMPING_EYE = {6: DAMPING * np.eye(6), 3: DAMPING * np.eye(3)}
+MAX_JOINT_STEP = 0.25  # [rad] between neighbouring grid points (1 cm apart): more is a jump
+# IK nodes keep this far inside the joint limits: the cubic spline through nodes at a limit
+# overshoots it between them (by 3e-4 rad measured on Baxter's right_s1).
+LIMIT_MARGIN = 2e-3  # [rad]
 
 
 def _posv(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, int]:
@@ -87,7 +92,7 @@ def solve_pose(robot: Robot, target: np.ndarray, q0: np.ndarray, rest: np.ndarra
 
 
 def _solve_pose(robot, target_position, target_rotation, q0, rest, lower, upper,
-                max_iterations, nullspace_gain):
+                max_iterations, nullspace_gain, hold: bool = True):
     """``solve_pose`` on unpacked arguments: the loop runs ~3 times per grid point, so every
     numpy call it saves counts (the pose error in plain floats, a 6x6 LAPACK solve instead of
     ``np.linalg.solve``, no final re-evaluation when the last check converged)."""
@@ -96,6 +101,9 @@ def _solve_pose(robot, target_position, target_rotation, q0, rest, lower, upper,
     tol_orientation = SOLVE_ORIENTATION**2
     position2 = orientation2 = math.inf
     evaluated = False
+    if not hold:  # position only: any rotation is on target
+        target_rotation = np.eye(3)
+        tol_orientation = math.inf
     goal = (*np.asarray(target_position, dtype=float).tolist(),
             *np.asarray(target_rotation, dtype=float).ravel().tolist())
     for iteration in range(max_iterations):
@@ -105,6 +113,8 @@ def _solve_pose(robot, target_position, target_rotation, q0, rest, lower, upper,
         if position2 < tol_position and orientation2 < tol_orientation:
             break
         gain = nullspace_gain if iteration < NULLSPACE_ITERATIONS else 0.0
+        if not hold:
+            jac, error = jac[:3], error[:3]
         step = _limited_step(jac, np.array(error), gain * (rest - q) if gain else None, q,
                              lower, upper)
         largest = max(float(step.max()), -float(step.min()))
@@ -115,8 +125,8 @@ def _solve_pose(robot, target_position, target_rotation, q0, rest, lower, upper,
     if not evaluated:  # the last step was not checked: measure where it landed
         position_error, orientation_error = pose_error(
             robot, q, _pose_matrix(target_position, target_rotation))
-        return q, position_error, orientation_error
-    return q, math.sqrt(position2), math.sqrt(orientation2)
+        return q, position_error, orientation_error if hold else 0.0
+    return q, math.sqrt(position2), math.sqrt(orientation2) if hold else 0.0
 
 
 def _pose_errors(pose: np.ndarray, goal: tuple) -> tuple[float, float, tuple]:
@@ -186,7 +196,7 @@ def _dls_step(jac, error, secondary) -> np.ndarray:
     (LAPACK's dposv, a Cholesky solve), not by forming J+.
     """
     normal = jac @ jac.T
-    normal += _DAMPING_EYE  # the task space is 6-D: J has 6 rows
+    normal += _DAMPING_EYE[jac.shape[0]]  # the task: 6-D pose or 3-D position
     rhs = error if secondary is None else error - jac @ secondary
     x, info = _posv(normal, rhs)
     if info != 0:  # not positive definite: cannot happen with damping > 0, but be safe
@@ -200,7 +210,9 @@ class JointPath(AbstractGeometricPath):
 
     ``__call__(s, order)``: q [rad] (order 0), q'(s) [rad/m] (1), q''(s) [rad/m^2] (2); shape
     (n,) for a scalar s, (len(s), n) for an array. ``nodes`` and ``configurations`` are the IK
-    solutions the spline interpolates.
+    solutions the spline interpolates; ``largest_step`` the largest change of one joint between
+    neighbouring nodes [rad] and ``step_joint`` that joint; ``tilt`` the largest angle of the
+    hand from its orientation at the path's start [deg] (0 within tolerance when it is held).
     """
 
     def __init__(self, robot: Robot, cartesian: CartesianPath, nodes: np.ndarray,
@@ -212,6 +224,14 @@ class JointPath(AbstractGeometricPath):
         self.nodes = nodes
         self.configurations = configurations
         self._spline = SplineInterpolator(nodes, configurations)
+        steps = np.abs(np.diff(configurations, axis=0))
+        joint = int(np.argmax(steps.max(axis=0)))
+        self.largest_step = float(steps[:, joint].max())
+        self.step_joint = robot.joint_names[joint]
+        first = robot.pose(configurations[0])[:3, :3]
+        self.tilt = float(np.rad2deg(max(
+            np.linalg.norm(rotation_error(first, robot.pose(q)[:3, :3]))
+            for q in configurations)))
 
     def __call__(self, path_positions, order: int = 0) -> np.ndarray:
         return self._spline(path_positions, order)
@@ -229,48 +249,184 @@ class JointPath(AbstractGeometricPath):
         return self.nodes, self.configurations
 
 
-def joint_path(robot: Robot, path: CartesianPath, options: IKOptions = IKOptions()) -> JointPath:
+def joint_path(robot: Robot, path: CartesianPath, options: IKOptions = IKOptions(),
+               start: np.ndarray | None = None) -> JointPath:
     """IK along ``path`` on a grid of about ``options.grid_step`` [m].
 
-    The solve starts at the grid point nearest the hand at the start configuration, warm-started
-    there, and marches outwards both ways, so the arm keeps the start configuration's branch.
-    Raises ``UnreachablePath`` with the arc length and the remaining error of the first point
-    missed by more than 1 mm or 1 degree.
+    Without ``start``, the solve starts at the grid point nearest the hand at the spec's start
+    configuration, warm-started there, and marches outwards both ways, so the arm keeps the
+    start configuration's branch (the paper's lines, centred on that hand). With ``start`` (a
+    configuration whose hand is at the path's first point), the first node is ``start``
+    itself and the solve marches forward from it, pulled towards it in the null space, so the
+    same request gives the same arm motion.
+
+    Raises ``UnreachablePath`` with the arc length, its fraction of the path, the point, the
+    remaining error and why (position, orientation or a joint at its limit) of the first point
+    missed by more than 1 mm or 1 degree, or of a configuration jump between neighbouring
+    nodes larger than ``MAX_JOINT_STEP``.
     """
     if not np.isfinite(options.grid_step) or options.grid_step <= 0:
         raise InvalidArgument(f"grid_step must be a positive number of metres, got "
                               f"{options.grid_step!r}")
     count = max(int(np.ceil(path.length / options.grid_step)), 4) + 1
     nodes = np.linspace(0.0, path.length, count)
-    rest = np.asarray(robot.start_configuration)
-    hand = robot.pose(rest)[:3, 3]
-    s_hand = float(np.clip(np.dot(hand - path.start, path.direction), 0.0, path.length))
-    first = int(np.argmin(np.abs(nodes - s_hand)))
+    if start is None:
+        rest = np.asarray(robot.start_configuration)
+        hand = robot.pose(rest)[:3, 3]
+        s_hand = float(np.clip(np.dot(hand - path.start, path.direction), 0.0, path.length))
+        first = int(np.argmin(np.abs(nodes - s_hand)))
+    else:
+        rest = np.asarray(start, dtype=float)
+        first = 0
 
-    solutions = np.empty((count, robot.dof))
-    order = [first, *range(first + 1, count), *range(first - 1, -1, -1)]
+    hold = path.rotation is not None
+    rotation = np.asarray(path.rotation) if hold else np.eye(3)
     targets = path(nodes)  # hand positions, (count, 3); the orientation is the path's own
-    rotation = np.asarray(path.rotation)
-    lower = np.asarray(robot.limits.position_lower)
-    upper = np.asarray(robot.limits.position_upper)
-    for index in order:
-        # Warm start: extrapolate the last two solutions along the march.
-        if index == first:
-            guess = rest
-        elif index > first:
-            guess = solutions[index - 1]
-            if index - 2 >= first:
-                guess = 2 * guess - solutions[index - 2]
-        else:
-            guess = solutions[index + 1]
-            if index + 2 <= first:
-                guess = 2 * guess - solutions[index + 2]
-        q, pos_err, rot_err = _solve_pose(robot, targets[index], rotation, guess, rest, lower,
-                                          upper, options.max_iterations,
-                                          options.nullspace_gain)
-        if pos_err > POSITION_TOLERANCE or rot_err > ORIENTATION_TOLERANCE:
-            raise UnreachablePath(robot.name, float(nodes[index]), pos_err, np.rad2deg(rot_err))
-        solutions[index] = q
+    march = _March(robot, path, rotation, hold, options)
+    try:
+        nodes, solutions = march.run(nodes, targets, first, rest, fixed_start=start is not None)
+    except UnreachablePath as error:
+        if start is None or not error.reason.startswith(("joint limit", "joint ")):
+            raise
+        # The posture the start prefers runs into a limit or a jump: pulled towards the middle
+        # of the joints' ranges instead (a fixed fallback, so the answer stays deterministic).
+        middle = 0.5 * (np.asarray(robot.limits.position_lower)
+                        + np.asarray(robot.limits.position_upper))
+        try:
+            nodes, solutions = march.run(nodes, targets, first, rest, pull=middle,
+                                         fixed_start=True)
+        except UnreachablePath:
+            raise error from None
     solutions.setflags(write=False)
     nodes.setflags(write=False)
-    return JointPath(robot, path, nodes, solutions)
+    result = JointPath(robot, path, nodes, solutions)
+    _check_between_nodes(robot, result, path(nodes))
+    return result
+
+
+REFINE_ROUNDS = 4  # halvings of an interval whose midpoint misses the path
+INNER = np.linspace(0.0, 1.0, 10)[1:-1]  # where the limits are checked between IK nodes
+
+
+class _March:
+    """The IK march along one path: solve every node from its neighbour, then halve the
+    intervals whose spline midpoint leaves the path by more than half the tolerance."""
+
+    def __init__(self, robot: Robot, path: CartesianPath, rotation: np.ndarray, hold: bool,
+                 options: IKOptions):
+        self.robot, self.path, self.rotation, self.hold = robot, path, rotation, hold
+        self.options = options
+
+    def run(self, nodes: np.ndarray, targets: np.ndarray, first: int, rest: np.ndarray,
+            pull: np.ndarray | None = None, fixed_start: bool = False
+            ) -> tuple[np.ndarray, np.ndarray]:
+        robot, path = self.robot, self.path
+        pull = rest if pull is None else pull
+        # Inside the limits by the margin (a given start, node 0, is kept as it is).
+        self.lower = np.asarray(robot.limits.position_lower) + LIMIT_MARGIN
+        self.upper = np.asarray(robot.limits.position_upper) - LIMIT_MARGIN
+        count = nodes.size
+        solutions = np.empty((count, robot.dof))
+        order = [first, *range(first + 1, count), *range(first - 1, -1, -1)]
+        for index in order:
+            if index == first and fixed_start:
+                solutions[index] = rest  # the hand at the start is the path's first point
+                continue
+            # Warm start: extrapolate the last two solutions along the march.
+            if index == first:
+                guess = rest
+            elif index > first:
+                guess = solutions[index - 1]
+                if index - 2 >= first:
+                    guess = 2 * guess - solutions[index - 2]
+            else:
+                guess = solutions[index + 1]
+                if index + 2 <= first:
+                    guess = 2 * guess - solutions[index + 2]
+            solutions[index] = self.solve(float(nodes[index]), targets[index], guess, pull)
+        nodes, solutions = self.refine(nodes, solutions, pull)
+        # A continuous joint path's steps halve with its intervals; one that does not is a jump.
+        steps = np.abs(np.diff(solutions, axis=0))
+        if steps.size and steps.max() > MAX_JOINT_STEP:
+            i, j = np.unravel_index(int(np.argmax(steps)), steps.shape)
+            raise UnreachablePath(
+                robot.name, float(nodes[i + 1]), 0.0, 0.0,
+                fraction=float(nodes[i + 1] / path.length), point=path(nodes[i + 1]),
+                reason=f"joint {robot.joint_names[j]} would jump {steps[i, j]:.3f} rad between "
+                       f"s = {nodes[i]:.4f} and {nodes[i + 1]:.4f} m (more than "
+                       f"{MAX_JOINT_STEP:g} rad after halving the interval "
+                       f"{REFINE_ROUNDS} times): the arm would have to change its posture")
+        return nodes, solutions
+
+    def solve(self, s: float, target: np.ndarray, guess: np.ndarray, pull: np.ndarray):
+        q, pos_err, rot_err = _solve_pose(self.robot, target, self.rotation, guess, pull,
+                                          self.lower, self.upper, self.options.max_iterations,
+                                          self.options.nullspace_gain, self.hold)
+        if pos_err > POSITION_TOLERANCE or rot_err > ORIENTATION_TOLERANCE:
+            raise UnreachablePath(self.robot.name, s, pos_err, np.rad2deg(rot_err),
+                                  fraction=s / self.path.length, point=target,
+                                  reason=_why(self.robot, q, pos_err, self.lower, self.upper,
+                                              self.hold))
+        return q
+
+    def refine(self, nodes: np.ndarray, solutions: np.ndarray, pull: np.ndarray):
+        """Halve every interval whose spline midpoint misses the path by more than half the
+        tolerance (position or, when held, orientation), or where a joint steps by more than
+        ``MAX_JOINT_STEP``, up to ``REFINE_ROUNDS`` times."""
+        robot = self.robot
+        for _ in range(REFINE_ROUNDS):
+            middle = 0.5 * (nodes[:-1] + nodes[1:])
+            spline = SplineInterpolator(nodes, solutions)
+            targets = self.path(middle)
+            steep = np.abs(np.diff(solutions, axis=0)).max(axis=1) > MAX_JOINT_STEP
+            bad = []
+            for i, q in enumerate(spline(middle)):
+                if steep[i]:
+                    bad.append(i)
+                    continue
+                pose = robot.pose(q)
+                miss = np.linalg.norm(pose[:3, 3] - targets[i]) > 0.5 * POSITION_TOLERANCE
+                if self.hold and not miss:
+                    turn = np.linalg.norm(rotation_error(self.rotation, pose[:3, :3]))
+                    miss = turn > 0.5 * ORIENTATION_TOLERANCE
+                if miss:
+                    bad.append(i)
+            if not bad:
+                return nodes, solutions
+            added = [self.solve(float(middle[i]), targets[i],
+                                0.5 * (solutions[i] + solutions[i + 1]), pull) for i in bad]
+            at = [i + 1 for i in bad]
+            nodes = np.insert(nodes, at, middle[bad])
+            solutions = np.insert(solutions, at, np.array(added), axis=0)
+        return nodes, solutions
+
+
+def _check_between_nodes(robot: Robot, path: JointPath, targets: np.ndarray) -> None:
+    """The spline stays within the joint limits between the IK nodes too (checked at eight
+    interior points of every interval), or ``UnreachablePath`` names the joint and where."""
+    nodes = np.asarray(path.nodes)
+    inner = (nodes[:-1, None] + np.diff(nodes)[:, None] * INNER).ravel()
+    q = path(inner)
+    lower = np.asarray(robot.limits.position_lower)
+    upper = np.asarray(robot.limits.position_upper)
+    over = np.maximum(lower - q, q - upper)
+    if over.max() > 0.0:
+        i, j = np.unravel_index(int(np.argmax(over)), over.shape)
+        s = float(inner[i])
+        raise UnreachablePath(
+            robot.name, s, 0.0, 0.0, fraction=s / float(nodes[-1]), point=targets[i // INNER.size],
+            reason=f"joint limit: the joint path would take {robot.joint_names[j]} "
+                   f"{over[i, j]:.2e} rad past its limit between IK nodes")
+
+
+def _why(robot: Robot, q: np.ndarray, position_error: float, lower: np.ndarray,
+         upper: np.ndarray, hold: bool) -> str:
+    """Why a point was missed: a joint stopped at its limit, the position, or the orientation."""
+    at_limit = [name for name, v, lo, hi in zip(robot.joint_names, q, lower, upper, strict=True)
+                if v <= lo + 1e-6 or v >= hi - 1e-6]
+    if at_limit:
+        return f"joint limit: {', '.join(at_limit)} stopped at the limit"
+    if position_error > POSITION_TOLERANCE:
+        held = " with the hand's orientation held" if hold else ""
+        return f"position: the point is out of the arm's reach{held}"
+    return "orientation: the hand cannot keep its orientation there"

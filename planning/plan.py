@@ -15,8 +15,8 @@ from types import MappingProxyType
 import numpy as np
 
 from planning import validation
-from planning.cartesian import cartesian_path
 from planning.errors import InvalidArgument
+from planning.goals import goal_path
 from planning.ik import joint_path
 from planning.legibility import Classifier, Reading, check_style, desired_speed, read
 from planning.legible import MIN_LEGIBILITY, LegibleSearch, check_min_legibility, legible_retime
@@ -64,7 +64,7 @@ class Plan:
     """
 
     robot: str
-    plane: str
+    plane: str  # the plane's name, or "target" / "waypoints"
     mode: str
     status: RetimeStatus
     length: float  # [m]
@@ -79,6 +79,10 @@ class Plan:
     timings: Mapping[str, float]
     validation: Validation | None = None  # MuJoCo executions and tracking, if asked for
     legibility: PlanLegibility | None = None  # when a classifier was given
+    orientation: str = "hold"  # "free": position only; ``tilt`` says how far the hand turned
+    largest_joint_step: float = 0.0  # [rad], of one joint between neighbouring IK nodes
+    step_joint: str = ""  # ... that joint
+    tilt: float = 0.0  # [deg]: the hand's largest angle from its orientation at the start
 
     @property
     def envelope_speed(self) -> np.ndarray:
@@ -86,14 +90,25 @@ class Plan:
         return self.envelope.at(self.trajectory.path_position)
 
 
-def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest",
+def plan(robot: Robot | str, plane: str | None, profile: Profile, mode: str = "closest",
          control_rate: float = 100.0, length: float | None = None, validate: bool = False,
          repetitions: int = 1, seed: int = 0, classifier: Classifier | None = None,
          style: str | None = None, judge: Classifier | None = None,
-         min_legibility: float | None = None) -> Plan:
-    """Plan ``profile`` (anything with ``dt`` [s] and ``speed`` [m/s]) on ``plane`` of
-    ``robot`` (a ``Robot`` or its name), retimed in ``mode`` (one of ``MODES``) and sampled at
-    ``control_rate`` [Hz]; ``length`` [m] overrides the plane's path length.
+         min_legibility: float | None = None, *, start=None, target=None, waypoints=None,
+         orientation: str = "hold") -> Plan:
+    """Plan ``profile`` (anything with ``dt`` [s] and ``speed`` [m/s]) on ``robot`` (a
+    ``Robot`` or its name), retimed in ``mode`` (one of ``MODES``) and sampled at
+    ``control_rate`` [Hz], to exactly one goal (``planning.goals``):
+
+    - ``plane``: that plane's straight line, of the plane's length or ``length`` [m];
+    - ``target`` [x, y, z] [m] in the base frame: a straight line to it;
+    - ``waypoints`` [[x, y, z], ...]: a smooth curve through them.
+
+    ``start`` ({joint name: rad}) is where the arm is: the trajectory starts there exactly.
+    Without it a target or waypoints start from the spec's start configuration, and a plane's
+    line is the paper's, centred on the hand at that configuration. ``orientation`` "hold"
+    keeps the hand's orientation at the start along the path (within 1 degree), "free" lets it
+    turn (``Plan.tilt`` says how far it did).
 
     ``validate`` runs the trajectory in MuJoCo ``repetitions`` times (perturbed with seeds
     ``seed``, ``seed + 1``, ... when more than one) and attaches the tracking metrics of each
@@ -107,8 +122,9 @@ def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest"
     ``min_legibility`` does the same.
 
     Raises ``UnknownRobot``/``UnknownPlane``, ``InvalidArgument`` (mode, rate, length,
-    profile, style, min_legibility), ``UnreachablePath`` (IK), ``InfeasibleProfile``
-    (``exact`` mode) or ``RetimingFailed``. Arguments are checked before any work is done.
+    profile, style, min_legibility, goal, start, a point beyond the arm's reach),
+    ``UnreachablePath`` (IK: where, the point and why), ``InfeasibleProfile`` (``exact`` mode)
+    or ``RetimingFailed``. Arguments are checked before any work is done.
     """
     mode = check_mode(mode)
     rate = check_control_rate(control_rate)
@@ -135,11 +151,11 @@ def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest"
     timings: dict[str, float] = {}
     clock = time.perf_counter()
 
-    path = cartesian_path(arm, plane, length)
+    path, first = goal_path(arm, plane, length, start, target, waypoints, orientation)
     desired = rescale(profile, path.length)
     clock = _lap(timings, "path", clock)
     cancellation.check()  # between stages: a cancelled request stops here (robots.cancellation)
-    joints = joint_path(arm, path)
+    joints = joint_path(arm, path, start=first)
     clock = _lap(timings, "ik", clock)
     cancellation.check()
     search = None
@@ -173,12 +189,14 @@ def plan(robot: Robot | str, plane: str, profile: Profile, mode: str = "closest"
     timings["total"] = sum(timings.values())
 
     return Plan(
-        robot=arm.name, plane=plane, mode=mode, status=retiming.status, length=path.length,
+        robot=arm.name, plane=path.plane, mode=mode, status=retiming.status, length=path.length,
         desired=desired, trajectory=retiming.trajectory, duration=retiming.duration,
         envelope=retiming.envelope, distortion=metrics, bindings=retiming.bindings,
         time_scale=search.slow_down if search is not None else retiming.time_scale,
         warnings=tuple(plan_warnings(retiming, desired, metrics, search, readings)),
         timings=MappingProxyType(timings), validation=checked, legibility=readings,
+        orientation=orientation, largest_joint_step=joints.largest_step,
+        step_joint=joints.step_joint, tilt=joints.tilt,
     )
 
 

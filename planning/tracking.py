@@ -23,6 +23,7 @@ from planning.trajectory import JointTrajectory
 
 FILTER_WINDOW = 0.09  # [s]: long enough to smooth marker-like noise, short against a movement
 FILTER_ORDER = 3
+STRAIGHT = 1e-5  # [m]: a planned path this close to its chord is measured as a line
 
 
 class Execution(Protocol):
@@ -43,7 +44,7 @@ class TrackingMetrics:
     peak_ratio: float  # executed over planned peak speed
     delay: float  # [s]: the lag of the executed speed behind the planned one
     speed_rmse: float  # [m/s], planned vs executed
-    path_deviation: float  # [m]: largest distance of the executed hand from the planned line
+    path_deviation: float  # [m]: largest distance of the executed hand from the planned path
     torque_fraction: float  # largest |torque| / effort limit over joints and time
     torque_joint: str  # the joint where that happens
     limits_exceeded: tuple[str, ...]  # joints that left their position range
@@ -112,6 +113,34 @@ def line_distance(points: np.ndarray, start: np.ndarray, end: np.ndarray) -> np.
     return np.linalg.norm(points - closest, axis=1)
 
 
+def polyline_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Distance [m] of each point (k, 3) from the polyline through ``polyline`` (m, 3): the
+    planned hand path, straight or curved, sampled at the control rate.
+
+    Each point is measured against the two segments at its nearest vertex (a k-d tree), which
+    holds the closest point of a smooth path whenever the point's distance is small against the
+    path's radius of curvature, as an execution's is against its plan.
+    """
+    from scipy.spatial import cKDTree
+
+    points = np.asarray(points, dtype=float)
+    polyline = np.asarray(polyline, dtype=float)
+    if polyline.shape[0] == 1:
+        return np.linalg.norm(points - polyline[0], axis=1)
+    if line_distance(polyline, polyline[0], polyline[-1]).max() <= STRAIGHT:
+        return line_distance(points, polyline[0], polyline[-1])  # a line: 50 times faster
+    nearest = cKDTree(polyline).query(points)[1]
+    best = np.full(points.shape[0], np.inf)
+    for offset in (-1, 0):  # the segment ending at the vertex, and the one starting there
+        first = np.clip(nearest + offset, 0, polyline.shape[0] - 2)
+        a, axis = polyline[first], polyline[first + 1] - polyline[first]
+        length2 = np.einsum("ij,ij->i", axis, axis)
+        t = np.clip(np.einsum("ij,ij->i", points - a, axis) / np.where(length2 > 0, length2, 1.0),
+                    0.0, 1.0)
+        best = np.minimum(best, np.linalg.norm(points - a - t[:, None] * axis, axis=1))
+    return best
+
+
 def tracking_metrics(desired: DesiredMotion, planned: JointTrajectory, execution: Execution,
                      *, effort: np.ndarray | None = None, position_lower: np.ndarray | None = None,
                      position_upper: np.ndarray | None = None,
@@ -174,7 +203,8 @@ def tracking_metrics(desired: DesiredMotion, planned: JointTrajectory, execution
         peak_ratio=float(v_executed.max() / peak_planned) if peak_planned > 0 else float("nan"),
         delay=lag,
         speed_rmse=float(np.sqrt(np.mean((v_planned - v_executed) ** 2))),
-        path_deviation=float(line_distance(executed_positions, start, end).max()),
+        path_deviation=float(polyline_distance(executed_positions,
+                                               np.asarray(planned.hand_positions)).max()),
         torque_fraction=torque_fraction,
         torque_joint=torque_joint,
         limits_exceeded=exceeded,

@@ -81,8 +81,12 @@ def test_a_three_metre_path_is_unreachable(robot):
     assert error.robot == robot
     assert 0.0 <= error.s <= 3.0
     assert error.position_error > 1e-3 or error.orientation_error > 1.0
-    assert re.match(rf"^{robot} cannot reach the path at arc length s = \d+\.\d{{3}} m: "
-                    r"remaining error \d+\.\d mm, \d+\.\d\d deg", str(error)), str(error)
+    # How far along (metres and fraction), the point, the remaining error, and why.
+    assert re.match(rf"^{robot} cannot reach the path at arc length s = \d+\.\d{{3}} m "
+                    r"\(\d+% of the path\), point \[-?\d\.\d{3}, -?\d\.\d{3}, -?\d\.\d{3}\] m: "
+                    r"remaining error \d+\.\d mm, \d+\.\d\d deg; "
+                    r"(joint limit|position|orientation): ", str(error)), str(error)
+    assert 0.0 <= error.fraction <= 1.0 and len(error.point) == 3
 
 
 @pytest.mark.parametrize("weight", [-0.1, 1.5, math.nan, True])
