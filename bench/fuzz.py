@@ -18,6 +18,8 @@ from generative.checkpoint import DEFAULT_CHECKPOINT
 from service.localserver import serve
 
 KEY = "fuzz-bench-key"
+# The suite's one exception (422 accepted where the arm's geometry decides): see the file.
+CONFIG = Path(__file__).resolve().parents[1] / "tests" / "service" / "schemathesis.toml"
 
 
 def main() -> int:
@@ -29,7 +31,8 @@ def main() -> int:
     with serve(DEFAULT_CHECKPOINT, env={"GESTO_API_KEYS": KEY}) as (url, _), \
             tempfile.TemporaryDirectory() as reports:
         return subprocess.run(
-            [str(tool), "run", f"{url}/openapi.json", "--checks", "all",
+            [str(tool), "--config-file", str(CONFIG), "run", f"{url}/openapi.json",
+             "--checks", "all",
              "--phases", "examples,coverage,fuzzing,stateful",
              "--max-examples", str(args.max_examples), "--seed", str(args.seed),
              "--request-timeout", "120", "--report-dir", reports, "-H", f"X-API-Key: {KEY}"],

@@ -125,3 +125,41 @@ def goal_path(robot: Robot, plane: str | None = None, length: float | None = Non
     for i, point in enumerate(np.asarray(path.points)[1:]):
         check_within_reach(robot, point, f"waypoints[{i}]")
     return path, q
+
+
+@functools.lru_cache(maxsize=16)
+def _reach_box(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    from planning.errors import UnreachablePath
+    from planning.ik import joint_path
+
+    q = np.array(robot.start_configuration, dtype=float)
+    hand = robot.pose(q)[:3, 3]
+    center, radius = reach(robot)
+    lower, upper = hand.copy(), hand.copy()
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            direction = np.zeros(3)
+            direction[axis] = sign
+            # As far as the sphere allows along this direction, then as far as the IK gets.
+            offset = hand - center
+            b = float(offset @ direction)
+            far = -b + np.sqrt(max(b * b - float(offset @ offset) + radius**2, 0.0))
+            if far < 2e-3:
+                continue
+            try:
+                joint_path(robot, line_to(robot, q, hand + far * direction), start=q)
+                extent = far
+            except UnreachablePath as error:
+                extent = max(error.s - 0.01, 0.0)  # the last grid point reached
+            if sign < 0:
+                lower[axis] = hand[axis] - extent
+            else:
+                upper[axis] = hand[axis] + extent
+    return lower, upper
+
+
+def reach_box(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """An estimate of where the hand goes from the spec's start configuration with its
+    orientation held: the box spanned by the farthest points reached along straight lines from
+    the hand in the six axis directions. Not every point of the box need be reachable."""
+    return _reach_box(robot)

@@ -24,6 +24,7 @@ from service.schemas import (
     JointUsage,
     Legibility,
     LegibilityReading,
+    PathInfo,
     Profile,
     RosDuration,
     RosHeader,
@@ -37,6 +38,8 @@ from service.schemas import (
 )
 
 DIGITS = 6  # decimals kept in responses: micro-radians and micrometres
+# Joint positions keep more: a trajectory's first point is the caller's start, to 1e-9 rad.
+POSITION_DIGITS = 10
 
 
 @dataclass(frozen=True)
@@ -99,6 +102,8 @@ def run(resources: Resources, request: TrajectoryRequest) -> Outcome:
     robot = resources.robots[request.robot]
     plan = planning.plan(robot, request.plane, profile, mode=request.mode,
                          control_rate=request.control_rate, length=request.length,
+                         start=request.start, target=request.target,
+                         waypoints=request.waypoints, orientation=request.orientation,
                          validate=request.validate_, repetitions=request.repetitions,
                          seed=request.seed, classifier=resources.judges[0], style=profile.style,
                          judge=resources.judges[1], min_legibility=request.min_legibility)
@@ -110,8 +115,8 @@ def run(resources: Resources, request: TrajectoryRequest) -> Outcome:
     return Outcome(profile, plan, plan.validation, timings)
 
 
-def _r(values) -> list:
-    return np.round(np.asarray(values, dtype=float), DIGITS).tolist()
+def _r(values, digits: int = DIGITS) -> list:
+    return np.round(np.asarray(values, dtype=float), digits).tolist()
 
 
 def profile_body(profile) -> Profile:
@@ -124,10 +129,11 @@ def trajectory_body(trajectory, fmt: str, frame_id: str):
     if fmt == "columnar":
         return ColumnarTrajectory(
             joint_names=list(trajectory.joint_names), time=_r(trajectory.time),
-            positions=_r(trajectory.positions), velocities=_r(trajectory.velocities),
+            positions=_r(trajectory.positions, POSITION_DIGITS),
+            velocities=_r(trajectory.velocities),
             accelerations=_r(trajectory.accelerations))
     points = []
-    for t, q, qd, qdd in zip(trajectory.time, _r(trajectory.positions),
+    for t, q, qd, qdd in zip(trajectory.time, _r(trajectory.positions, POSITION_DIGITS),
                              _r(trajectory.velocities), _r(trajectory.accelerations),
                              strict=True):
         secs = int(np.floor(t))
@@ -192,6 +198,19 @@ def legibility_body(outcome: Outcome) -> Legibility:
                       reached=search.reached if search is not None else None)
 
 
+def path_body(plan, request: TrajectoryRequest) -> PathInfo:
+    trajectory = plan.trajectory
+    goal = "plane" if request.plane is not None else (
+        "target" if request.target is not None else "waypoints")
+    return PathInfo(
+        goal=goal, length=round(plan.length, DIGITS),
+        start=dict(zip(trajectory.joint_names, _r(trajectory.positions[0], POSITION_DIGITS),
+                       strict=True)),
+        hand_start=_r(trajectory.hand_positions[0]), hand_end=_r(trajectory.hand_positions[-1]),
+        orientation=plan.orientation, tilt=round(plan.tilt, DIGITS),
+        largest_joint_step=round(plan.largest_joint_step, DIGITS), step_joint=plan.step_joint)
+
+
 def response_body(outcome: Outcome, request: TrajectoryRequest,
                   frame_id: str) -> TrajectoryResponse:
     plan = outcome.plan
@@ -202,7 +221,8 @@ def response_body(outcome: Outcome, request: TrajectoryRequest,
         validation = Validation(repetitions=[_tracking(m.as_dict()) for m in checked.metrics],
                                 median=_tracking(checked.median))
     return TrajectoryResponse(
-        robot=plan.robot, plane=plan.plane, mode=plan.mode, seed=request.seed,
+        robot=plan.robot, plane=request.plane, path=path_body(plan, request), mode=plan.mode,
+        seed=request.seed,
         profile=profile_body(outcome.profile),
         trajectory=trajectory_body(plan.trajectory, request.format, frame_id),
         speeds=speeds_body(outcome),

@@ -77,7 +77,18 @@ def status_of(error: Exception) -> tuple[int, str]:
 
 def domain_problem(error: Exception) -> dict:
     status, type_ = status_of(error)
-    return problem_body(status, str(error), type_)
+    return problem_body(status, str(error), type_, **problem_extra(error))
+
+
+def problem_extra(error: Exception) -> dict:
+    """Structured fields a caller can act on, beside the sentence: where and why a path is
+    unreachable."""
+    from planning.errors import UnreachablePath
+
+    if isinstance(error, UnreachablePath) and error.fraction is not None:
+        return {"unreachable": {"s": error.s, "fraction": error.fraction,
+                                "point": error.point, "reason": error.reason}}
+    return {}
 
 
 def _location(loc) -> str:
@@ -137,7 +148,7 @@ def install(app: FastAPI) -> None:
         @app.exception_handler(kind)
         async def _domain(_: Request, error: Exception):
             status, type_ = status_of(error)
-            return problem_response(status, str(error), type_)
+            return problem_response(status, str(error), type_, **problem_extra(error))
 
     @app.exception_handler(Exception)
     async def _bug(request: Request, error: Exception):

@@ -84,6 +84,22 @@ class RobotList(BaseModel):
     robots: list[RobotSummary]
 
 
+class HandPose(BaseModel):
+    position: list[float] = Field(description="[m], base frame")
+    rotation: list[list[float]] = Field(description="3x3 rotation matrix, base frame")
+
+
+class ReachEstimate(BaseModel):
+    """Estimates, not guarantees: a box the hand reaches from the start configuration by
+    straight lines along each axis with its orientation held, and a sphere it never leaves."""
+
+    box_lower: list[float] = Field(description="[m]")
+    box_upper: list[float] = Field(description="[m]")
+    sphere_center: list[float] = Field(description="the arm's first joint [m]")
+    sphere_radius: float = Field(description="no sampled hand position lies farther, plus 5% "
+                                             "[m]")
+
+
 class RobotDetail(BaseModel):
     name: str
     description: str
@@ -91,6 +107,13 @@ class RobotDetail(BaseModel):
     joints: list[JointInfo]
     planes: dict[str, PlaneInfo]
     controller: ControllerInfo
+    hand_start: HandPose = Field(description="the hand at the start configuration")
+    reach: ReachEstimate
+
+
+class ForwardKinematicsRequest(Strict):
+    start: dict[Annotated[str, Field(max_length=NAME_LENGTH)], float] = Field(
+        max_length=64, description="joint positions {joint name: rad}, every joint")
 
 
 # --- profiles -----------------------------------------------------------------------------
@@ -162,9 +185,18 @@ FLOOR_NEEDS_ITS_MODE = {
 }
 
 
-def with_rule(schema: dict, rule: dict) -> dict:
-    """``schema`` with one more ``allOf`` rule."""
-    return {**schema, "allOf": [*schema.get("allOf", []), rule]}
+def all_of(*rules: dict) -> dict:
+    """JSON Schema requiring every one of ``rules``."""
+    return {"allOf": list(rules)}
+
+
+LENGTH_NEEDS_A_PLANE = {
+    "if": {"required": ["length"], "properties": {"length": {"not": {"type": "null"}}}},
+    "then": {"required": ["plane"], "properties": {"plane": {"type": "string"}}},
+}
+Point = Annotated[list[Annotated[float, Field(ge=-10.0, le=10.0)]],
+                  Field(min_length=3, max_length=3, description="[x, y, z] [m], base frame")]
+MAX_WAYPOINTS = 50
 
 
 TRAJECTORY_EXAMPLE = {"robot": "baxter", "plane": "frontal", "style": "careful", "seed": 0}
@@ -175,7 +207,9 @@ class TrajectoryRequest(Strict):
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, populate_by_name=True,
                               json_schema_extra={
-        **with_rule(exactly_one_of("style", "carefulness", "profile"), FLOOR_NEEDS_ITS_MODE),
+        **all_of(exactly_one_of("style", "carefulness", "profile"),
+                 exactly_one_of("plane", "target", "waypoints"), FLOOR_NEEDS_ITS_MODE,
+                 LENGTH_NEEDS_A_PLANE),
         "examples": [
         TRAJECTORY_EXAMPLE,
         {"robot": "icub", "plane": "oblique", "carefulness": 0.3, "seed": 7,
@@ -183,10 +217,29 @@ class TrajectoryRequest(Strict):
         {"robot": "baxter", "plane": "sagittal",
          "profile": {"dt": 0.05, "speed": [0.0, 0.2, 0.5, 0.6, 0.4, 0.15, 0.0]},
          "validate": False, "format": "ros"},
+        {"robot": "icub", "target": [-0.30, 0.20, 0.15], "style": "careful", "seed": 2},
+        {"robot": "baxter", "waypoints": [[0.75, -0.45, 0.1], [0.8, -0.3, 0.2]],
+         "style": "not_careful", "mode": "legible"},
     ]})
 
     robot: str = Field(max_length=NAME_LENGTH, description="a robot name, see GET /v1/robots")
-    plane: str = Field(max_length=NAME_LENGTH, description="frontal, sagittal or oblique")
+    start: dict[Annotated[str, Field(max_length=NAME_LENGTH)], float] | None = Field(
+        None, max_length=64,
+        description="the arm's current joint positions {joint name: rad}, every joint; the "
+                    "trajectory starts exactly there. Default: the spec's start configuration "
+                    "(a plane's line: the paper's, centred on its hand)")
+    plane: str | None = Field(None, max_length=NAME_LENGTH,
+                              description="goal: that plane's straight line (frontal, sagittal "
+                                          "or oblique), from the hand at start")
+    target: Point | None = Field(None, description="goal: a straight line from the hand at "
+                                                   "start to this point [m]")
+    waypoints: list[Point] | None = Field(
+        None, min_length=2, max_length=MAX_WAYPOINTS,
+        description="goal: a smooth curve (natural cubic spline, arc-length parametrized) "
+                    "from the hand at start through these points [m]")
+    orientation: Literal["hold", "free"] = Field(
+        "hold", description="hold: the hand keeps its orientation at start (within 1 degree); "
+                            "free: position only (the response says how far it tilted)")
     style: Style | None = Field(None, description="sample a profile of this style")
     carefulness: float | None = Field(None, ge=0.0, le=1.0,
                                       description="sample a blended style, 0 to 1")
@@ -200,8 +253,8 @@ class TrajectoryRequest(Strict):
         description="modes legible (default 0.9) and closest (default: none): the P(style) "
                     "the predicted execution must reach by the classifier")
     control_rate: float = Field(100.0, ge=10.0, le=1000.0, description="[Hz]")
-    length: float | None = Field(None, ge=MIN_LENGTH, le=5.0, description="path length [m]; the "
-                                 "plane's own if unset")
+    length: float | None = Field(None, ge=MIN_LENGTH, le=5.0, description="a plane's path "
+                                 "length [m]; the plane's own if unset")
     validate_: bool = Field(True, alias="validate", description="simulate in MuJoCo")
     repetitions: int = Field(1, ge=1, le=20, description="simulated repetitions")
     format: TrajectoryFormat = "columnar"
@@ -212,6 +265,12 @@ class TrajectoryRequest(Strict):
         if len(given) != 1:
             raise ValueError("give exactly one of style, carefulness or profile"
                              + (f" (got {', '.join(given)})" if given else ""))
+        goals = [k for k in ("plane", "target", "waypoints") if getattr(self, k) is not None]
+        if len(goals) != 1:
+            raise ValueError("give exactly one goal: plane, target or waypoints"
+                             + (f" (got {', '.join(goals)})" if goals else ""))
+        if self.length is not None and self.plane is None:
+            raise ValueError("length applies to a plane's line only")
         if self.min_legibility is not None and self.mode not in FLOOR_MODES:
             raise ValueError(f"min_legibility applies to modes {' and '.join(FLOOR_MODES)}, "
                              f"not {self.mode}")
@@ -345,9 +404,26 @@ class Legibility(BaseModel):
                                              "predicted executions (null without a search)")
 
 
+class PathInfo(BaseModel):
+    """Where the hand went: the goal, the start, and how the arm followed the path."""
+
+    goal: Literal["plane", "target", "waypoints"]
+    length: float = Field(description="[m], along the path")
+    start: dict[str, float] = Field(description="the trajectory's first point {joint: rad}")
+    hand_start: list[float] = Field(description="the hand at start [m]")
+    hand_end: list[float] = Field(description="the hand at the path's end [m]")
+    orientation: Literal["hold", "free"]
+    tilt: float = Field(description="largest angle of the hand from its start orientation "
+                                    "along the path [deg]")
+    largest_joint_step: float = Field(description="largest change of one joint between "
+                                                  "neighbouring IK nodes (about 1 cm) [rad]")
+    step_joint: str
+
+
 class TrajectoryResponse(BaseModel):
     robot: str
-    plane: str
+    plane: str | None = Field(description="the plane, for a plane goal")
+    path: PathInfo
     mode: Mode
     seed: int
     profile: Profile
@@ -375,6 +451,13 @@ class FieldError(BaseModel):
     value: str | int | float | bool | None = None
 
 
+class Unreachable(BaseModel):
+    s: float = Field(description="arc length of the first point missed [m]")
+    fraction: float = Field(description="... as a fraction of the path")
+    point: list[float] = Field(description="that point [m]")
+    reason: str = Field(description="position, orientation, joint limit, or a joint jump")
+
+
 class Problem(BaseModel):
     """An RFC 9457 problem detail (``application/problem+json``)."""
 
@@ -387,6 +470,7 @@ class Problem(BaseModel):
     status: int
     detail: str
     errors: list[FieldError] | None = Field(None, description="each invalid field (422)")
+    unreachable: Unreachable | None = Field(None, description="unreachable-path: where and why")
 
 
 PROBLEM_DESCRIPTIONS = {

@@ -48,8 +48,19 @@ def register(subparsers) -> None:
                "time [s], speed [m/s], uniformly spaced.",
     )
     parser.add_argument("--robot", default="baxter", help="robot name (default: baxter)")
-    parser.add_argument("--plane", default="frontal",
-                        help="frontal, sagittal or oblique (default: frontal)")
+    parser.add_argument("--plane", default=None,
+                        help="goal: frontal, sagittal or oblique (default: frontal, unless "
+                             "--target or --waypoints)")
+    parser.add_argument("--target", type=_point, default=None, metavar="X,Y,Z",
+                        help="goal: a straight line from the hand to this point [m]")
+    parser.add_argument("--waypoints", type=Path, default=None, metavar="FILE",
+                        help="goal: a smooth curve through the points of FILE (JSON "
+                             "[[x, y, z], ...] or CSV, one x,y,z per line) [m]")
+    parser.add_argument("--start", type=_joints, default=None, metavar="JOINT=RAD,...",
+                        help="the arm's current joint positions, every joint (default: the "
+                             "spec's start configuration)")
+    parser.add_argument("--orientation", default="hold", choices=("hold", "free"),
+                        help="hold the hand's orientation at start (default) or leave it free")
     parser.add_argument("--style", default="careful", choices=STYLES,
                         help="style to sample (default: careful)")
     parser.add_argument("--seed", type=int, default=0, help="sampling seed (default: 0)")
@@ -100,7 +111,12 @@ def run_plan(args: argparse.Namespace) -> int:
     # A profile from a file has no style of its own: the classifier names it, as the service
     # does with a profile in a request.
     style = getattr(profile, "style", None) or classifier.predict(profile.speed, profile.dt)
-    result = planning.plan(args.robot, args.plane, profile, mode=args.mode,
+    goals = [g for g in (args.plane, args.target, args.waypoints) if g is not None]
+    plane = args.plane if goals else "frontal"
+    waypoints = read_points(args.waypoints) if args.waypoints is not None else None
+    result = planning.plan(args.robot, plane, profile, mode=args.mode,
+                           start=args.start, target=args.target, waypoints=waypoints,
+                           orientation=args.orientation,
                            control_rate=args.control_rate, length=args.length,
                            validate=args.validate, repetitions=args.repetitions,
                            seed=args.seed, classifier=unreadable_as_nan(classifier.predict_proba),
@@ -122,6 +138,49 @@ def run_plan(args: argparse.Namespace) -> int:
         if args.plot is not None:
             print(f"figure: {args.plot}")
     return 0
+
+
+def _point(text: str) -> list[float]:
+    """``X,Y,Z`` as three floats (argparse type)."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z in metres, got {text!r}") from None
+    if len(values) != 3:
+        raise argparse.ArgumentTypeError(f"expected three numbers X,Y,Z, got {text!r}")
+    return values
+
+
+def _joints(text: str) -> dict[str, float]:
+    """``JOINT=RAD,...`` as a dict (argparse type); the planner checks names and limits."""
+    out = {}
+    for item in filter(None, (part.strip() for part in text.split(","))):
+        name, sep, value = item.partition("=")
+        try:
+            if not sep:
+                raise ValueError
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected JOINT=RAD,..., got {item!r}") from None
+    return out
+
+
+def read_points(path: Path) -> list[list[float]]:
+    """Waypoints from a JSON list of [x, y, z] or a CSV of x,y,z lines (``#`` comments)."""
+    from planning.errors import InvalidArgument
+
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise InvalidArgument(f"cannot read waypoints file {path}: "
+                              f"{error.strerror or error}") from None
+    try:
+        if text.lstrip().startswith("["):
+            return json.loads(text)
+        return [[float(v) for v in line.split(",")] for line in text.splitlines()
+                if line.strip() and not line.lstrip().startswith("#")]
+    except ValueError as error:
+        raise InvalidArgument(f"waypoints file {path}: {error}") from None
 
 
 def sample_profile(style: str, seed: int, carefulness: float | None):
@@ -203,8 +262,10 @@ def summary(result, source: str) -> str:
     """The plan as readable text."""
     d = result.distortion
     traj = result.trajectory
+    goal = f"{result.plane} plane" if result.plane not in ("target", "waypoints") \
+        else f"to the {result.plane}" if result.plane == "target" else "through the waypoints"
     lines = [
-        f"{result.robot}, {result.plane} plane, {result.length:.3f} m, mode {result.mode} "
+        f"{result.robot}, {goal}, {result.length:.3f} m, mode {result.mode} "
         f"({result.status.value}); profile from {source}",
         f"  duration   desired {result.desired.duration:6.3f} s   planned {result.duration:6.3f} s"
         f"   time-optimal {result.envelope.duration:6.3f} s   (ratio {d.duration_ratio:.3f})",
@@ -212,6 +273,8 @@ def summary(result, source: str) -> str:
         f"{traj.hand_speed.max():6.3f} m/s  (ratio {d.peak_speed_ratio:.3f})",
         f"  Pearson    {d.pearson:.4f} on the same clock, {d.pearson_normalized:.4f} over "
         f"normalized time",
+        f"  path       orientation {result.orientation} (tilt {result.tilt:.2f} deg), largest "
+        f"joint step {result.largest_joint_step:.3f} rad ({result.step_joint})",
         "  joint                 peak |qd|/limit  peak |qdd|/limit",
     ]
     for name, v, a in zip(d.joint_names, d.peak_velocity_fraction,
@@ -313,6 +376,10 @@ def plan_json(result, source: str) -> dict:
         "robot": result.robot,
         "plane": result.plane,
         "mode": result.mode,
+        "orientation": result.orientation,
+        "tilt": result.tilt,
+        "largest_joint_step": result.largest_joint_step,
+        "step_joint": result.step_joint,
         "status": result.status.value,
         "length": result.length,
         "profile": {

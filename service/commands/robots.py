@@ -67,7 +67,23 @@ def describe(robot) -> dict:
             for name, plane in robot.planes.items()
         },
         "controller": controller_info(robot.spec.controller),
+        "hand_start": hand_pose(robot, robot.start_configuration),
+        "reach": reach_info(robot),
     }
+
+
+def hand_pose(robot, q) -> dict:
+    pose = robot.fk(q)
+    return {"position": pose[:3, 3].tolist(), "rotation": pose[:3, :3].tolist()}
+
+
+def reach_info(robot) -> dict:
+    from planning.goals import reach, reach_box
+
+    lower, upper = reach_box(robot)
+    center, radius = reach(robot)
+    return {"box_lower": lower.tolist(), "box_upper": upper.tolist(),
+            "sphere_center": center.tolist(), "sphere_radius": radius}
 
 
 def _text(info: dict) -> str:

@@ -11,6 +11,8 @@ from service.commands.robots import describe
 from service.dependencies import Ready
 from service.schemas import (
     NAME_LENGTH,
+    ForwardKinematicsRequest,
+    HandPose,
     RobotDetail,
     RobotList,
     RobotSummary,
@@ -39,3 +41,18 @@ def get_robot(name: Annotated[str, Path(max_length=NAME_LENGTH)],
     if robot is None:
         raise robots.UnknownRobot(name, sorted(resources.robots))
     return RobotDetail(**describe(robot))
+
+
+@router.post("/{name}/fk", response_model=HandPose, name="forward_kinematics",
+             responses=problem_responses(400, 401, 404, 413, 422, 503))
+def forward_kinematics(name: Annotated[str, Path(max_length=NAME_LENGTH)],
+                       body: ForwardKinematicsRequest, resources: Ready) -> HandPose:
+    """Where the hand is at the joint positions ``start`` (the same object a trajectory
+    request's ``start`` takes): position and rotation in the base frame."""
+    from planning.goals import check_start
+    from service.commands.robots import hand_pose
+
+    robot = resources.robots.get(name)
+    if robot is None:
+        raise robots.UnknownRobot(name, sorted(resources.robots))
+    return HandPose(**hand_pose(robot, check_start(robot, body.start)))

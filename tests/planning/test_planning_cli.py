@@ -162,3 +162,31 @@ def test_legible_mode_says_how_the_style_reads(sampler, capsys):
     assert "note: legible: the profile is slowed by" in text
     assert main([*arguments, "--mode", "exact", "--min-legibility", "0.9"]) == 2
     assert "min_legibility applies to modes closest and legible" in capsys.readouterr().err
+
+
+def test_a_target_and_waypoints_from_a_given_start(tmp_path, capsys):
+    import robots
+
+    robot = robots.get_robot("icub")
+    q0 = np.asarray(robot.start_configuration) + 0.01
+    start = ",".join(f"{n}={float(v)!r}" for n, v in zip(robot.joint_names, q0, strict=True))
+    hand = robot.fk(q0)[:3, 3]
+    target = ",".join(f"{v:.6f}" for v in hand + np.array([0.0, 0.1, 0.05]))
+    profile = tmp_path / "p.json"
+    profile.write_text(json.dumps({"dt": 0.05, "speed": list(np.sin(np.linspace(0, np.pi, 40))
+                                                             ** 2)}))
+    # --target=...: a point may start with a minus sign, which argparse takes for an option
+    assert main(["plan", "--robot", "icub", "--profile", str(profile), "--start", start,
+                 f"--target={target}", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    np.testing.assert_allclose(data["trajectory"]["positions"][0], q0, atol=1e-12)
+    assert data["orientation"] == "hold" and data["tilt"] < 1.0
+    points = tmp_path / "w.csv"
+    points.write_text("# x, y, z\n" + "\n".join(",".join(f"{v:.6f}" for v in hand + d)
+                                              for d in ([0.04, 0.05, 0.0], [0.02, 0.1, 0.05])))
+    assert main(["plan", "--robot", "icub", "--profile", str(profile), "--waypoints",
+                 str(points), "--orientation", "free"]) == 0
+    assert "icub, through the waypoints" in capsys.readouterr().out
+    assert main(["plan", "--robot", "icub", "--profile", str(profile), "--start",
+                 "torso_yaw=0.0", f"--target={target}"]) == 2
+    assert "start: joint torso_pitch is missing" in capsys.readouterr().err

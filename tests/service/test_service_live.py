@@ -61,11 +61,14 @@ def test_fuzz_finds_no_server_error_and_no_spec_break(live, tmp_path):
     """schemathesis (its CLI: its pytest plugin does not run under this pytest) over every
     operation with all of its checks (server errors, status codes, content types, response
     schemas, negative data rejected, valid data accepted, authentication enforced, ...):
-    examples, coverage, fuzzing and stateful phases, seeded, no exceptions listed. A longer
+    examples, coverage, fuzzing and stateful phases, seeded. One exception, in
+    ``schemathesis.toml`` beside this file: a 422 counts as accepting valid data on the
+    operations whose feasibility depends on the arm's geometry (a target out of reach). A longer
     run: bench/fuzz.py."""
     tool = Path(sys.executable).with_name("schemathesis")
     run = subprocess.run(
-        [str(tool), "run", f"{live}/openapi.json", "--checks", "all",
+        [str(tool), "--config-file", str(Path(__file__).with_name("schemathesis.toml")),
+         "run", f"{live}/openapi.json", "--checks", "all",
          "--phases", "examples,coverage,fuzzing,stateful", "--max-examples", "12",
          "--seed", "0", "--request-timeout", "60", "--report-dir", str(tmp_path),
          "-H", f"X-API-Key: {KEY}"],
