@@ -207,6 +207,7 @@ def path_body(plan, request: TrajectoryRequest) -> PathInfo:
         start=dict(zip(trajectory.joint_names, _r(trajectory.positions[0], POSITION_DIGITS),
                        strict=True)),
         hand_start=_r(trajectory.hand_positions[0]), hand_end=_r(trajectory.hand_positions[-1]),
+        hand=_r(trajectory.hand_positions),
         orientation=plan.orientation, tilt=round(plan.tilt, DIGITS),
         largest_joint_step=round(plan.largest_joint_step, DIGITS), step_joint=plan.step_joint)
 

@@ -412,6 +412,8 @@ class PathInfo(BaseModel):
     start: dict[str, float] = Field(description="the trajectory's first point {joint: rad}")
     hand_start: list[float] = Field(description="the hand at start [m]")
     hand_end: list[float] = Field(description="the hand at the path's end [m]")
+    hand: list[list[float]] = Field(description="the planned hand position at every tick of "
+                                                "the trajectory [m]")
     orientation: Literal["hold", "free"]
     tilt: float = Field(description="largest angle of the hand from its start orientation "
                                     "along the path [deg]")

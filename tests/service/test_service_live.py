@@ -88,3 +88,18 @@ def test_example_batch_script_writes_every_result(live, tmp_path):
     assert len(lines) == 6 and all(line["ok"] for line in lines)
     assert {line["request"]["robot"] for line in lines} == {"baxter", "icub"}
     assert "6 planned, 0 failed" in run.stdout
+
+
+def test_example_shelves_script_chains_movements(live, tmp_path):
+    """The glass round three shelves on both robots, over HTTP: each leg starts where the last
+    ended (the script asserts it to 1e-9 rad), and the figure is a PNG matplotlib reads back."""
+    out = tmp_path / "shelves.png"
+    run = subprocess.run([sys.executable, str(ROOT / "examples" / "shelves.py"), "--url", live,
+                          "--out", str(out), "--api-key", KEY],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr + run.stdout
+    assert run.stdout.count(" leg ") == 8
+    import matplotlib.image
+
+    image = matplotlib.image.imread(out)
+    assert image.shape[0] > 100 and image.std() > 0.01

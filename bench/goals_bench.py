@@ -1,0 +1,72 @@
+"""Start-to-goal planning against the paper's lines: IK and ``closest`` retiming for a 0.5 m
+straight path to a target from random starts, as a ratio to the same two stages on the
+planes' lines, measured in one run.
+
+    .venv/bin/python bench/goals_bench.py [--starts 20] [--repeat 3]
+
+Starts are drawn within the joint limits (10% margins), each with a random direction; a start
+whose 0.5 m path is unreachable is counted and skipped (the planner answers it with the
+reason), until ``--starts`` reachable ones are timed. The profile is a 1.5 s bell. Target:
+the median ratio at most 1.5.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from types import SimpleNamespace
+
+import numpy as np
+
+import robots
+from planning import cartesian_path, joint_path, retime
+from planning.cartesian import line_to
+from planning.errors import PlanningError
+from planning.profile import rescale
+from robots.spec import PLANE_NAMES
+
+PROFILE = SimpleNamespace(dt=0.02, speed=np.sin(np.linspace(0.0, np.pi, 76)) ** 2)
+
+
+def stages(robot, path, start=None) -> float:
+    started = time.perf_counter()
+    joints = joint_path(robot, path, start=start)
+    retime(joints, rescale(PROFILE, path.length), mode="closest")
+    return time.perf_counter() - started
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--starts", type=int, default=20)
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    print("| robot | plane lines [ms] | 0.5 m target paths [ms] | ratio | unreachable skipped |")
+    print("|---|---|---|---|---|")
+    ratios = []
+    for name in robots.list_robots():
+        robot = robots.get_robot(name)
+        lines = [min(stages(robot, cartesian_path(robot, p)) for _ in range(args.repeat))
+                 for p in PLANE_NAMES]
+        rng = np.random.default_rng(0)
+        lower = np.asarray(robot.limits.position_lower)
+        upper = np.asarray(robot.limits.position_upper)
+        timed, skipped = [], 0
+        while len(timed) < args.starts:
+            q = lower + 0.1 * (upper - lower) + 0.8 * (upper - lower) * rng.random(robot.dof)
+            direction = rng.normal(size=3)
+            direction /= np.linalg.norm(direction)
+            try:
+                path = line_to(robot, q, robot.fk(q)[:3, 3] + 0.5 * direction)
+                timed.append(min(stages(robot, path, q) for _ in range(args.repeat)))
+            except PlanningError:
+                skipped += 1
+        line_ms, goal_ms = 1000 * statistics.median(lines), 1000 * statistics.median(timed)
+        ratios.append(goal_ms / line_ms)
+        print(f"| {name} | {line_ms:.1f} | {goal_ms:.1f} | {goal_ms / line_ms:.2f} | "
+              f"{skipped} |")
+    print(f"median ratio over robots: {statistics.median(ratios):.2f} (target <= 1.5)")
+
+
+if __name__ == "__main__":
+    main()
