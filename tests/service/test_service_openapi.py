@@ -16,7 +16,8 @@ def test_committed_spec_matches_the_app():
 def test_operation_ids_are_readable_and_errors_are_problems():
     spec = json.loads(SPEC.read_text())
     ids = {op["operationId"] for path in spec["paths"].values() for op in path.values()}
-    assert ids == {"healthz", "readyz", "list_robots", "get_robot", "sample_profiles",
+    assert ids == {"healthz", "readyz", "list_robots", "get_robot", "forward_kinematics",
+                   "sample_profiles",
                    "plan_trajectory", "plan_trajectories_batch", "plot_trajectory"}
     trajectories = spec["paths"]["/v1/trajectories"]["post"]
     for code in ("404", "413", "422", "503"):
