@@ -114,7 +114,9 @@ def goal_path(robot: Robot, plane: str | None = None, length: float | None = Non
             if orientation == "free":
                 path = CartesianPath(path.start, path.direction, path.length, None, plane)
             return path, None
-        return plane_from(robot, plane, q, length, orientation), q
+        path = plane_from(robot, plane, q, length, orientation)
+        check_within_reach(robot, path.end, f"the end of the {plane} line")
+        return path, q
     if q is None:
         q = np.array(robot.start_configuration, dtype=float)
     if target is not None:

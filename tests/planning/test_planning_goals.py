@@ -196,6 +196,14 @@ def test_out_of_limits_start_and_too_short_paths():
         planning.plan(robot, None, bell(), waypoints=[hand + 0.1, hand + 0.1])
 
 
+def test_a_plane_line_out_of_reach_is_refused_before_any_ik():
+    robot = robots.get_robot("icub")
+    start = as_start(robot, robot.start_configuration)
+    with pytest.raises(InvalidArgument, match=r"the end of the frontal line .* beyond the "
+                                              r"arm's reach"):
+        planning.plan(robot, "frontal", bell(), length=2.0, start=start)
+
+
 def test_reach_bounds_every_sampled_hand():
     robot = robots.get_robot("icub")
     center, radius = reach(robot)
