@@ -6,8 +6,11 @@ planes' lines, measured in one run.
 
 Starts are drawn within the joint limits (10% margins), each with a random direction; a start
 whose 0.5 m path is unreachable is counted and skipped (the planner answers it with the
-reason), until ``--starts`` reachable ones are timed. The profile is a 1.5 s bell. Target:
-the median ratio at most 1.5.
+reason), until ``--starts`` reachable ones are timed. Profiles: the experiment's six
+(ProfileC1..3 and ProfileNC1..3 of the shipped model, seed 0), each path timed with each, as
+the other benchmarks do; ``--bell`` times a single 1.5 s bell instead, which the plane lines
+happen to fit unchanged (no solve) while random starts near the limits often cut it.
+Target: the median ratio at most 1.5.
 """
 
 from __future__ import annotations
@@ -26,28 +29,40 @@ from planning.errors import PlanningError
 from planning.profile import rescale
 from robots.spec import PLANE_NAMES
 
-PROFILE = SimpleNamespace(dt=0.02, speed=np.sin(np.linspace(0.0, np.pi, 76)) ** 2)
+BELL = SimpleNamespace(dt=0.02, speed=np.sin(np.linspace(0.0, np.pi, 76)) ** 2)
 
 
-def stages(robot, path, start=None) -> float:
-    started = time.perf_counter()
-    joints = joint_path(robot, path, start=start)
-    retime(joints, rescale(PROFILE, path.length), mode="closest")
-    return time.perf_counter() - started
+def stages(robot, path, profiles, start=None) -> float:
+    """Median seconds of IK plus ``closest`` over ``profiles``."""
+    seconds = []
+    for profile in profiles:
+        started = time.perf_counter()
+        joints = joint_path(robot, path, start=start)
+        retime(joints, rescale(profile, path.length), mode="closest")
+        seconds.append(time.perf_counter() - started)
+    return statistics.median(seconds)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--starts", type=int, default=20)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--bell", action="store_true", help="one 1.5 s bell profile")
     args = parser.parse_args()
+    if args.bell:
+        profiles = [BELL]
+    else:
+        from generative import Sampler
+        from service import experiment
+
+        profiles = list(experiment.profiles(Sampler.load(), 0).values())
     print("| robot | plane lines [ms] | 0.5 m target paths [ms] | ratio | unreachable skipped |")
     print("|---|---|---|---|---|")
     ratios = []
     for name in robots.list_robots():
         robot = robots.get_robot(name)
-        lines = [min(stages(robot, cartesian_path(robot, p)) for _ in range(args.repeat))
-                 for p in PLANE_NAMES]
+        lines = [min(stages(robot, cartesian_path(robot, p), profiles)
+                     for _ in range(args.repeat)) for p in PLANE_NAMES]
         rng = np.random.default_rng(0)
         lower = np.asarray(robot.limits.position_lower)
         upper = np.asarray(robot.limits.position_upper)
@@ -58,14 +73,15 @@ def main() -> None:
             direction /= np.linalg.norm(direction)
             try:
                 path = line_to(robot, q, robot.fk(q)[:3, 3] + 0.5 * direction)
-                timed.append(min(stages(robot, path, q) for _ in range(args.repeat)))
+                timed.append(min(stages(robot, path, profiles, q) for _ in range(args.repeat)))
             except PlanningError:
                 skipped += 1
         line_ms, goal_ms = 1000 * statistics.median(lines), 1000 * statistics.median(timed)
         ratios.append(goal_ms / line_ms)
         print(f"| {name} | {line_ms:.1f} | {goal_ms:.1f} | {goal_ms / line_ms:.2f} | "
               f"{skipped} |")
-    print(f"median ratio over robots: {statistics.median(ratios):.2f} (target <= 1.5)")
+    print(f"median ratio over robots: {statistics.median(ratios):.2f} (target <= 1.5); "
+          f"profiles: {'a 1.5 s bell' if args.bell else 'the experiment six'}")
 
 
 if __name__ == "__main__":
