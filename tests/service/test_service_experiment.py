@@ -40,6 +40,15 @@ def test_experiment_command(model_path, tmp_path, capsys):
     assert code == 0
     assert "1 executions" in capsys.readouterr().out
     assert len(list(csv.DictReader((tmp_path / "results.csv").open()))) == 1
+    code = main(["experiment", "--out", str(tmp_path), "--repetitions", "1", "--robots", "icub",
+                 "--planes", "sagittal", "--profiles", "ProfileNC1", "--mode", "closest",
+                 "legible", "--checkpoint", str(model_path)])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "2 executions" in out and "legibility.png" in out
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert [r["mode"] for r in rows] == ["closest", "legible"]
+    assert all(r["legibility_style_judge"] for r in rows)  # the CLI passes the second judge
 
 
 def test_modes_side_by_side(model_path, tmp_path):
