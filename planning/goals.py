@@ -13,6 +13,7 @@ import functools
 from collections.abc import Mapping
 
 import numpy as np
+import pinocchio as pin
 
 from planning.cartesian import (
     CartesianPath,
@@ -65,11 +66,8 @@ def _reach(robot: Robot) -> tuple[np.ndarray, float]:
     rng = np.random.default_rng(0)
     lower = np.asarray(robot.limits.position_lower)
     upper = np.asarray(robot.limits.position_upper)
-    # The arm's base: where the hand would be with every joint at zero travel is not it, the
-    # first joint's axis is: the hand moves on spheres around it.
+    # The arm's base is its first joint: the hand moves on spheres around it.
     data = robot.model.createData()
-    import pinocchio as pin
-
     pin.forwardKinematics(robot.model, data, np.asarray(robot.start_configuration))
     center = np.array(data.oMi[1].translation)
     hands = np.array([robot.pose(lower + (upper - lower) * rng.random(robot.dof))[:3, 3]

@@ -13,6 +13,7 @@ path with joint limits: pink or mink would do it on a QP, at the cost of two mor
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -216,22 +217,26 @@ class JointPath(AbstractGeometricPath):
     """
 
     def __init__(self, robot: Robot, cartesian: CartesianPath, nodes: np.ndarray,
-                 configurations: np.ndarray):
+                 configurations: np.ndarray, spline: SplineInterpolator | None = None):
         self.robot = robot
         self.robot_name = robot.name
         self.joint_names = robot.joint_names
         self.cartesian = cartesian
         self.nodes = nodes
         self.configurations = configurations
-        self._spline = SplineInterpolator(nodes, configurations)
+        # ``spline``: the one the IK already built through these nodes, if it did.
+        self._spline = spline or SplineInterpolator(nodes, configurations)
         steps = np.abs(np.diff(configurations, axis=0))
         joint = int(np.argmax(steps.max(axis=0)))
         self.largest_step = float(steps[:, joint].max())
         self.step_joint = robot.joint_names[joint]
-        first = robot.pose(configurations[0])[:3, :3]
-        self.tilt = float(np.rad2deg(max(
-            np.linalg.norm(rotation_error(first, robot.pose(q)[:3, :3]))
-            for q in configurations)))
+
+    @functools.cached_property
+    def tilt(self) -> float:
+        first = self.robot.pose(self.configurations[0])[:3, :3]
+        return float(np.rad2deg(max(
+            np.linalg.norm(rotation_error(first, self.robot.pose(q)[:3, :3]))
+            for q in self.configurations)))
 
     def __call__(self, path_positions, order: int = 0) -> np.ndarray:
         return self._spline(path_positions, order)
@@ -284,23 +289,24 @@ def joint_path(robot: Robot, path: CartesianPath, options: IKOptions = IKOptions
     targets = path(nodes)  # hand positions, (count, 3); the orientation is the path's own
     march = _March(robot, path, rotation, hold, options)
     try:
-        nodes, solutions = march.run(nodes, targets, first, rest, fixed_start=start is not None)
+        nodes, solutions, spline = march.run(nodes, targets, first, rest,
+                                             fixed_start=start is not None)
     except UnreachablePath as error:
-        if start is None or not error.reason.startswith(("joint limit", "joint ")):
+        if start is None or not error.reason.startswith("joint "):  # a limit, or a jump
             raise
         # The posture the start prefers runs into a limit or a jump: pulled towards the middle
         # of the joints' ranges instead (a fixed fallback, so the answer stays deterministic).
         middle = 0.5 * (np.asarray(robot.limits.position_lower)
                         + np.asarray(robot.limits.position_upper))
         try:
-            nodes, solutions = march.run(nodes, targets, first, rest, pull=middle,
-                                         fixed_start=True)
+            nodes, solutions, spline = march.run(nodes, targets, first, rest, pull=middle,
+                                                 fixed_start=True)
         except UnreachablePath:
             raise error from None
     solutions.setflags(write=False)
     nodes.setflags(write=False)
-    result = JointPath(robot, path, nodes, solutions)
-    _check_between_nodes(robot, result, path(nodes))
+    result = JointPath(robot, path, nodes, solutions, spline)
+    _check_between_nodes(robot, result)
     return result
 
 
@@ -316,15 +322,16 @@ class _March:
                  options: IKOptions):
         self.robot, self.path, self.rotation, self.hold = robot, path, rotation, hold
         self.options = options
-
-    def run(self, nodes: np.ndarray, targets: np.ndarray, first: int, rest: np.ndarray,
-            pull: np.ndarray | None = None, fixed_start: bool = False
-            ) -> tuple[np.ndarray, np.ndarray]:
-        robot, path = self.robot, self.path
-        pull = rest if pull is None else pull
         # Inside the limits by the margin (a given start, node 0, is kept as it is).
         self.lower = np.asarray(robot.limits.position_lower) + LIMIT_MARGIN
         self.upper = np.asarray(robot.limits.position_upper) - LIMIT_MARGIN
+
+    def run(self, nodes: np.ndarray, targets: np.ndarray, first: int, rest: np.ndarray,
+            pull: np.ndarray | None = None, fixed_start: bool = False
+            ) -> tuple[np.ndarray, np.ndarray, SplineInterpolator]:
+        """The nodes, their solutions and the spline through them."""
+        robot, path = self.robot, self.path
+        pull = rest if pull is None else pull
         count = nodes.size
         solutions = np.empty((count, robot.dof))
         order = [first, *range(first + 1, count), *range(first - 1, -1, -1)]
@@ -344,7 +351,7 @@ class _March:
                 if index + 2 <= first:
                     guess = 2 * guess - solutions[index + 2]
             solutions[index] = self.solve(float(nodes[index]), targets[index], guess, pull)
-        nodes, solutions = self.refine(nodes, solutions, pull)
+        nodes, solutions, spline = self.refine(nodes, solutions, pull)
         # A continuous joint path's steps halve with its intervals; one that does not is a jump.
         steps = np.abs(np.diff(solutions, axis=0))
         if steps.size and steps.max() > MAX_JOINT_STEP:
@@ -356,7 +363,7 @@ class _March:
                        f"s = {nodes[i]:.4f} and {nodes[i + 1]:.4f} m (more than "
                        f"{MAX_JOINT_STEP:g} rad after halving the interval "
                        f"{REFINE_ROUNDS} times): the arm would have to change its posture")
-        return nodes, solutions
+        return nodes, solutions, spline
 
     def solve(self, s: float, target: np.ndarray, guess: np.ndarray, pull: np.ndarray):
         q, pos_err, rot_err = _solve_pose(self.robot, target, self.rotation, guess, pull,
@@ -372,7 +379,8 @@ class _March:
     def refine(self, nodes: np.ndarray, solutions: np.ndarray, pull: np.ndarray):
         """Halve every interval whose spline midpoint misses the path by more than half the
         tolerance (position or, when held, orientation), or where a joint steps by more than
-        ``MAX_JOINT_STEP``, up to ``REFINE_ROUNDS`` times."""
+        ``MAX_JOINT_STEP``, up to ``REFINE_ROUNDS`` times. Returns the nodes, their solutions
+        and the spline through them."""
         robot = self.robot
         for _ in range(REFINE_ROUNDS):
             middle = 0.5 * (nodes[:-1] + nodes[1:])
@@ -392,16 +400,16 @@ class _March:
                 if miss:
                     bad.append(i)
             if not bad:
-                return nodes, solutions
+                return nodes, solutions, spline
             added = [self.solve(float(middle[i]), targets[i],
                                 0.5 * (solutions[i] + solutions[i + 1]), pull) for i in bad]
             at = [i + 1 for i in bad]
             nodes = np.insert(nodes, at, middle[bad])
             solutions = np.insert(solutions, at, np.array(added), axis=0)
-        return nodes, solutions
+        return nodes, solutions, SplineInterpolator(nodes, solutions)
 
 
-def _check_between_nodes(robot: Robot, path: JointPath, targets: np.ndarray) -> None:
+def _check_between_nodes(robot: Robot, path: JointPath) -> None:
     """The spline stays within the joint limits between the IK nodes too (checked at eight
     interior points of every interval), or ``UnreachablePath`` names the joint and where."""
     nodes = np.asarray(path.nodes)
@@ -414,7 +422,7 @@ def _check_between_nodes(robot: Robot, path: JointPath, targets: np.ndarray) -> 
         i, j = np.unravel_index(int(np.argmax(over)), over.shape)
         s = float(inner[i])
         raise UnreachablePath(
-            robot.name, s, 0.0, 0.0, fraction=s / float(nodes[-1]), point=targets[i // INNER.size],
+            robot.name, s, 0.0, 0.0, fraction=s / float(nodes[-1]), point=path.cartesian(s),
             reason=f"joint limit: the joint path would take {robot.joint_names[j]} "
                    f"{over[i, j]:.2e} rad past its limit between IK nodes")
 

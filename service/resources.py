@@ -3,6 +3,7 @@ the robots."""
 
 from __future__ import annotations
 
+import functools
 import logging
 import threading
 import time
@@ -25,7 +26,7 @@ class Resources:
     settings: Settings
     loaded_in: float  # [s]
 
-    @property
+    @functools.cached_property
     def judges(self):
         """(classifier, style judge) as ``planning.legibility`` takes them."""
         return (unreadable_as_nan(self.classifier.predict_proba),
