@@ -123,26 +123,41 @@ class VelocityField(nn.Module):
     ) -> torch.Tensor:
         """``unlabelled`` (B,) bool, optional: rows that get the "no label" embedding
         instead of their carefulness."""
-        t = self.config.max_len
+        return self.velocity(x, tau, self.conditioning(carefulness, lengths, unlabelled))
+
+    def conditioning(
+        self,
+        carefulness: torch.Tensor,
+        lengths: torch.Tensor,
+        unlabelled: torch.Tensor | None = None,
+    ) -> torch.Tensor:
+        """(B, H): the input layer's share of the label, log length and phase, bias
+        included. It does not change along a sampling ODE, so sampling computes it once
+        (``guided``) instead of at every step."""
+        t, w = self.config.max_len, self.config.label
         label = _blend(self.labels[:2], carefulness)  # (B, W)
         if unlabelled is not None:
             label = torch.where(unlabelled[:, None], self.labels[2].expand_as(label), label)
-        angle = tau[:, None] * self.frequencies  # (B, F)
-        lengths = lengths.to(x.dtype)
-        phase = torch.arange(t, dtype=x.dtype)[None, :] / (lengths[:, None] - 1.0)  # (B, T)
+        lengths = lengths.to(label.dtype)
+        phase = torch.arange(t, dtype=label.dtype)[None, :] / (lengths[:, None] - 1.0)  # (B, T)
         phase = torch.where(phase <= 1.0, phase, -torch.ones_like(phase))
-        y = torch.cat(
-            [
-                x,
-                label,
-                torch.sin(angle),
-                torch.cos(angle),
-                torch.log(lengths)[:, None] - 3.5,  # ~0 for the median length
-                phase,
-            ],
-            dim=1,
-        )  # (B, width)
-        y = F.silu(self.inp(y))  # (B, H)
+        rest = torch.cat([torch.log(lengths)[:, None] - 3.5, phase], dim=1)  # ~0: median length
+        weight = self.inp.weight
+        first = t + w + 2 * self.config.time_frequencies
+        return (F.linear(label, weight[:, t:t + w]) + F.linear(rest, weight[:, first:])
+                + self.inp.bias)
+
+    def velocity(self, x: torch.Tensor, tau: torch.Tensor,
+                 conditioning: torch.Tensor) -> torch.Tensor:
+        """v for (B, T) series and (B,) flow times, given their ``conditioning``."""
+        t, w = self.config.max_len, self.config.label
+        angle = tau[:, None] * self.frequencies  # (B, F)
+        weight = self.inp.weight
+        y = (F.linear(x, weight[:, :t])
+             + F.linear(torch.cat([torch.sin(angle), torch.cos(angle)], dim=1),
+                        weight[:, t + w:t + w + 2 * self.config.time_frequencies])
+             + conditioning)
+        y = F.silu(y)  # (B, H)
         for block in self.blocks:
             # Residual: deeper fields train as easily as shallow ones.
             y = y + self.dropout(F.silu(block(y)))
@@ -232,13 +247,14 @@ def guided(
     ``v_none + w (v_c - v_none)`` with both halves in one batch."""
     w = field.config.guidance if weight is None else weight
     if w == 1.0:
-        return lambda x, tau: field(x, tau, carefulness, lengths)
+        alone = field.conditioning(carefulness, lengths)
+        return lambda x, tau: field.velocity(x, tau, alone)
     n = len(carefulness)
-    both_c, both_lengths = carefulness.repeat(2), lengths.repeat(2)
     unlabelled = torch.arange(2 * n) >= n
+    both = field.conditioning(carefulness.repeat(2), lengths.repeat(2), unlabelled)
 
     def velocity(x: torch.Tensor, tau: torch.Tensor) -> torch.Tensor:
-        v = field(x.repeat(2, 1), tau.repeat(2), both_c, both_lengths, unlabelled)
+        v = field.velocity(x.repeat(2, 1), tau.repeat(2), both)
         return v[n:] + w * (v[:n] - v[n:])
 
     return velocity
