@@ -26,6 +26,10 @@ from service.schemas import (
     LegibilityReading,
     PathInfo,
     Profile,
+    Ros2Header,
+    Ros2JointTrajectory,
+    Ros2Point,
+    Ros2Time,
     RosDuration,
     RosHeader,
     RosJointTrajectory,
@@ -125,21 +129,37 @@ def profile_body(profile) -> Profile:
                    duration=profile.dt * (len(profile.speed) - 1), speed=_r(profile.speed))
 
 
+def seconds_nanoseconds(t: float) -> tuple[int, int]:
+    """``t`` [s] as whole seconds and nanoseconds in [0, 1e9), rounded to the nanosecond (a
+    time 1e-10 s short of a second is that second, not 1e9 nanoseconds)."""
+    sec, nanosec = divmod(round(float(t) * 1e9), 1_000_000_000)
+    return int(sec), int(nanosec)
+
+
 def trajectory_body(trajectory, fmt: str, frame_id: str):
+    """The joint trajectory in ``fmt``: columnar, ros1 (or its alias ros) or ros2."""
     if fmt == "columnar":
         return ColumnarTrajectory(
             joint_names=list(trajectory.joint_names), time=_r(trajectory.time),
             positions=_r(trajectory.positions, POSITION_DIGITS),
             velocities=_r(trajectory.velocities),
             accelerations=_r(trajectory.accelerations))
+    columns = (_r(trajectory.positions, POSITION_DIGITS), _r(trajectory.velocities),
+               _r(trajectory.accelerations))
+    if fmt == "ros2":
+        points = []
+        for t, q, qd, qdd in zip(trajectory.time, *columns, strict=True):
+            sec, nanosec = seconds_nanoseconds(t)
+            points.append(Ros2Point(positions=q, velocities=qd, accelerations=qdd, effort=[],
+                                    time_from_start=Ros2Time(sec=sec, nanosec=nanosec)))
+        return Ros2JointTrajectory(
+            header=Ros2Header(stamp=Ros2Time(sec=0, nanosec=0), frame_id=frame_id),
+            joint_names=list(trajectory.joint_names), points=points)
     points = []
-    for t, q, qd, qdd in zip(trajectory.time, _r(trajectory.positions, POSITION_DIGITS),
-                             _r(trajectory.velocities), _r(trajectory.accelerations),
-                             strict=True):
-        secs = int(np.floor(t))
+    for t, q, qd, qdd in zip(trajectory.time, *columns, strict=True):
+        secs, nsecs = seconds_nanoseconds(t)
         points.append(RosPoint(positions=q, velocities=qd, accelerations=qdd, effort=[],
-                               time_from_start=RosDuration(
-                                   secs=secs, nsecs=round((t - secs) * 1e9))))
+                               time_from_start=RosDuration(secs=secs, nsecs=nsecs)))
     return RosJointTrajectory(header=RosHeader(stamp=RosDuration(secs=0, nsecs=0),
                                                frame_id=frame_id),
                               joint_names=list(trajectory.joint_names), points=points)

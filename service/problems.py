@@ -96,7 +96,7 @@ def _location(loc) -> str:
     out = ""
     for p in parts:
         out += f"[{p}]" if p.isdigit() else (f".{p}" if out else p)
-    return out or "body"
+    return out or ("query" if tuple(loc[:1]) == ("query",) else "body")
 
 
 def _json_safe(value):

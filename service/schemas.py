@@ -6,10 +6,13 @@ import math
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from typing_extensions import TypeAliasType
 
 Style = Literal["careful", "not_careful"]
 Mode = Literal["closest", "time_optimal", "scaled", "exact", "legible"]
-TrajectoryFormat = Literal["columnar", "ros"]
+# "ros" is an alias of "ros1" (the format's name before ROS 2 was offered); a response says
+# which it is: "columnar", "ros1" or "ros2".
+TrajectoryFormat = Literal["columnar", "ros1", "ros2", "ros"]
 
 
 # The largest seed: every JSON parser (JavaScript's included) holds integers up to 2^53 - 1
@@ -263,7 +266,11 @@ class TrajectoryRequest(Strict):
                                  "length [m]; the plane's own if unset")
     validate_: bool = Field(True, alias="validate", description="simulate in MuJoCo")
     repetitions: int = Field(1, ge=1, le=20, description="simulated repetitions")
-    format: TrajectoryFormat = "columnar"
+    format: TrajectoryFormat = Field(
+        "columnar", description="columnar: joint_names, time and one row per time; ros1: "
+        "trajectory_msgs/JointTrajectory as JSON in ROS 1's field names (header.seq, "
+        "secs/nsecs); ros2: trajectory_msgs/msg/JointTrajectory in ROS 2's (builtin_interfaces "
+        "sec/nanosec, no seq); ros: an alias of ros1, answered as ros1")
 
     @model_validator(mode="after")
     def _one_source(self):
@@ -281,6 +288,36 @@ class TrajectoryRequest(Strict):
             raise ValueError(f"min_legibility applies to modes {' and '.join(FLOOR_MODES)}, "
                              f"not {self.mode}")
         return self
+
+
+# GET /v1/trajectories/bag: a plane's line and the request's scalar fields as query parameters,
+# each declared as TrajectoryRequest declares it; the endpoint then validates them as a
+# TrajectoryRequest, so its rules and errors are the POST form's.
+BagStorage = TypeAliasType("BagStorage", Literal["mcap", "sqlite3"])
+TRAJECTORY_QUERY_FIELDS = ("robot", "plane", "length", "orientation", "style", "carefulness",
+                           "seed", "mode", "min_legibility", "control_rate", "validate_",
+                           "repetitions")
+
+
+def _trajectory_query() -> type[BaseModel]:
+    from copy import copy
+
+    from pydantic import create_model
+
+    fields = {name: (TrajectoryRequest.model_fields[name].annotation,
+                     copy(TrajectoryRequest.model_fields[name]))
+              for name in TRAJECTORY_QUERY_FIELDS}
+    # The one goal a query gives: required here.
+    fields["plane"] = (str, Field(max_length=NAME_LENGTH, description="goal: that plane's "
+                                  "straight line (frontal, sagittal or oblique)"))
+    fields["storage"] = (BagStorage, Field("mcap", description="mcap (one .mcap file) or "
+                                           "sqlite3 (one .db3 file)"))
+    return create_model("TrajectoryBagQuery",
+                        __config__=ConfigDict(extra="forbid", populate_by_name=True,
+                                              allow_inf_nan=False), **fields)
+
+
+TrajectoryBagQuery = _trajectory_query()
 
 
 class ColumnarTrajectory(BaseModel):
@@ -312,12 +349,42 @@ class RosHeader(BaseModel):
 
 
 class RosJointTrajectory(BaseModel):
-    """``trajectory_msgs/JointTrajectory`` as JSON."""
+    """ROS 1's ``trajectory_msgs/JointTrajectory`` as JSON (format ``ros1``, or its alias
+    ``ros``)."""
 
-    format: Literal["ros"] = "ros"
+    format: Literal["ros1"] = "ros1"
     header: RosHeader
     joint_names: list[str]
     points: list[RosPoint]
+
+
+class Ros2Time(BaseModel):
+    """``builtin_interfaces/msg/Time`` (and ``Duration``, the same fields)."""
+
+    sec: int
+    nanosec: int = Field(ge=0, lt=1_000_000_000)
+
+
+class Ros2Point(BaseModel):
+    positions: list[float]
+    velocities: list[float]
+    accelerations: list[float]
+    effort: list[float]
+    time_from_start: Ros2Time
+
+
+class Ros2Header(BaseModel):
+    stamp: Ros2Time
+    frame_id: str
+
+
+class Ros2JointTrajectory(BaseModel):
+    """ROS 2's ``trajectory_msgs/msg/JointTrajectory`` as JSON (format ``ros2``)."""
+
+    format: Literal["ros2"] = "ros2"
+    header: Ros2Header
+    joint_names: list[str]
+    points: list[Ros2Point]
 
 
 class Speeds(BaseModel):
@@ -439,7 +506,8 @@ class TrajectoryResponse(BaseModel):
     mode: Mode
     seed: int
     profile: Profile
-    trajectory: ColumnarTrajectory | RosJointTrajectory = Field(discriminator="format")
+    trajectory: ColumnarTrajectory | RosJointTrajectory | Ros2JointTrajectory = Field(
+        discriminator="format")
     speeds: Speeds
     envelope: Envelope
     distortion: Distortion

@@ -83,6 +83,11 @@ def register(subparsers) -> None:
     parser.add_argument("--plot", type=Path, default=None,
                         help="draw desired, planned and envelope speeds to this PNG file "
                              "(and executed mean and spread with --validate)")
+    parser.add_argument("--bag", type=Path, default=None, metavar="FILE",
+                        help="write a ROS 2 bag to FILE, .mcap (MCAP) or .db3 (SQLite 3): the "
+                             "trajectory as trajectory_msgs/msg/JointTrajectory on "
+                             "/gesto/joint_trajectory and, with --validate, the simulated "
+                             "execution as sensor_msgs/msg/JointState on /gesto/joint_states")
     parser.add_argument("--validate", action="store_true",
                         help="simulate the trajectory in MuJoCo and print tracking metrics")
     parser.add_argument("--repetitions", type=int, default=1,
@@ -94,6 +99,10 @@ def register(subparsers) -> None:
 def run_plan(args: argparse.Namespace) -> int:
     import planning
 
+    if args.bag is not None:
+        from service.bags import check_path
+
+        check_path(args.bag)  # a wrong suffix or folder is refused before any planning
     if args.profile is not None:
         profile = read_profile(args.profile)
         source = f"file {args.profile}"
@@ -131,12 +140,20 @@ def run_plan(args: argparse.Namespace) -> int:
         except OSError as error:
             raise InvalidArgument(f"cannot write the figure to {args.plot}: "
                                   f"{error.strerror or error}") from None
+    if args.bag is not None:
+        from robots import get_robot
+        from service import bags
+
+        bags.write_bag(args.bag, bags.plan_trajectory(result, get_robot(args.robot).base_frame),
+                       bags.plan_states(result))
     if args.json:
         print(json.dumps(_strict(plan_json(result, source)), indent=1, allow_nan=False))
     else:
         print(summary(result, source))
         if args.plot is not None:
             print(f"figure: {args.plot}")
+        if args.bag is not None:
+            print(f"bag: {args.bag}")
     return 0
 
 

@@ -1,11 +1,14 @@
-"""POST /v1/trajectories, its batch form and its plot."""
+"""POST /v1/trajectories, its batch form, its plot and its ROS 2 bag."""
 
 from __future__ import annotations
 
 import io
+from typing import Annotated
 
-from fastapi import APIRouter, Request
+from fastapi import APIRouter, Query, Request
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import Response
+from pydantic import ValidationError
 
 from robots import cancellation
 from service import compose
@@ -14,10 +17,12 @@ from service.errors import domain_error_types
 from service.observability import observe_stages
 from service.problems import ProblemError, domain_problem, problem_body
 from service.schemas import (
+    BagStorage,
     BatchItem,
     BatchRequest,
     BatchResponse,
     Problem,
+    TrajectoryBagQuery,
     TrajectoryRequest,
     TrajectoryResponse,
     problem_responses,
@@ -91,3 +96,62 @@ def _plot(resources, request: TrajectoryRequest) -> bytes:
     buffer = io.BytesIO()
     plot_speeds(outcome.plan, buffer)
     return buffer.getvalue()
+
+
+BAG_RESPONSES = {
+    200: {"content": {"application/octet-stream": {"schema": {"type": "string",
+                                                               "format": "binary"}}},
+          "description": "a ROS 2 bag, one file: MCAP or SQLite 3 (.db3)",
+          "headers": {"Content-Disposition": {
+              "description": "attachment; filename=\"gesto-{robot}-{goal}-{style}-{seed}"
+                             ".mcap\" (or .db3)", "schema": {"type": "string"}}}},
+    **ERRORS}
+
+
+@router.post("/bag", name="plan_trajectory_bag", response_class=Response,
+             responses=BAG_RESPONSES)
+async def plan_trajectory_bag(request: TrajectoryRequest, resources: Ready, http: Request,
+                              storage: Annotated[BagStorage, Query(
+                                  description="mcap (one .mcap file) or sqlite3 (one .db3 "
+                                              "file)")] = "mcap") -> Response:
+    """The same request, answered with a ROS 2 bag: the trajectory as one
+    trajectory_msgs/msg/JointTrajectory on /gesto/joint_trajectory and, when validated, the
+    simulated execution (first repetition) as sensor_msgs/msg/JointState on
+    /gesto/joint_states (position, effort = actuator torque). The request's format is not
+    used: a bag holds ROS 2 messages."""
+    return await _bag_response(http, resources, request, storage)
+
+
+@router.get("/bag", name="get_trajectory_bag", response_class=Response,
+            responses=BAG_RESPONSES)
+async def get_trajectory_bag(query: Annotated[TrajectoryBagQuery, Query()], resources: Ready,
+                             http: Request) -> Response:
+    """POST /v1/trajectories/bag for a plane's line, its fields as query parameters (start,
+    target, waypoints and a profile of your own need the POST form); checked as the POST
+    body is, with the same errors."""
+    values = query.model_dump(by_alias=True, exclude={"storage"})
+    try:
+        request = TrajectoryRequest.model_validate(values)
+    except ValidationError as error:
+        raise RequestValidationError([{**e, "loc": ("query", *e["loc"])}
+                                      for e in error.errors()]) from None
+    return await _bag_response(http, resources, request, query.storage)
+
+
+async def _bag_response(http: Request, resources, request: TrajectoryRequest,
+                        storage: str) -> Response:
+    from service import bags
+
+    content = await compute(http, resources, _bag, resources, request, storage)
+    name = bags.filename(request, storage)
+    return Response(content, media_type=bags.MEDIA_TYPE,
+                    headers={"Content-Disposition": f'attachment; filename="{name}"'})
+
+
+def _bag(resources, request: TrajectoryRequest, storage: str) -> bytes:
+    from service import bags
+
+    outcome = compose.run(resources, request)
+    observe_stages(outcome.timings)
+    trajectory = bags.plan_trajectory(outcome.plan, _frame(resources, request.robot))
+    return bags.bag_bytes(trajectory, bags.plan_states(outcome.plan), storage)

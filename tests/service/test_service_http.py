@@ -124,7 +124,7 @@ def test_trajectory_ros_format_and_user_profile(client):
         "robot": "icub", "plane": "oblique", "profile": {"dt": 0.2, "speed": speed},
         "validate": False, "format": "ros"}).json()
     traj = body["trajectory"]
-    assert traj["format"] == "ros"
+    assert traj["format"] == "ros1"  # "ros" is ros1's alias; the answer names it
     assert traj["header"]["frame_id"] == "root_link"
     assert len(traj["joint_names"]) == 10
     last = traj["points"][-1]["time_from_start"]

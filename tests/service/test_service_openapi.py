@@ -18,7 +18,8 @@ def test_operation_ids_are_readable_and_errors_are_problems():
     ids = {op["operationId"] for path in spec["paths"].values() for op in path.values()}
     assert ids == {"healthz", "readyz", "list_robots", "get_robot", "forward_kinematics",
                    "sample_profiles",
-                   "plan_trajectory", "plan_trajectories_batch", "plot_trajectory"}
+                   "plan_trajectory", "plan_trajectories_batch", "plot_trajectory",
+                   "plan_trajectory_bag", "get_trajectory_bag"}
     trajectories = spec["paths"]["/v1/trajectories"]["post"]
     for code in ("404", "413", "422", "503"):
         assert "application/problem+json" in trajectories["responses"][code]["content"]
