@@ -1,11 +1,13 @@
 """Many trajectory requests against a gesto service, written one JSON line per result.
 
-    .venv/bin/python examples/batch.py --url http://localhost:8000 --count 200 --out results.jsonl
+    .venv/bin/python examples/batch.py --url http://localhost:8000 --count 200
 
 Every combination of robot, plane and style is planned with increasing seeds, sent in
 batches of ``--batch`` items (``POST /v1/trajectories/batch``) by ``--concurrency`` clients,
 with a progress bar. A failed item is written with its problem detail, not dropped; the
-summary at the end counts both.
+summary at the end counts both. The lines go to ``--out``, by default
+``gesto-batch/results.jsonl`` in the system's temporary folder (``$TMPDIR``, else ``/tmp``),
+outside the repository, so a run from a checkout leaves no untracked file in it.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import argparse
 import asyncio
 import itertools
 import json
+import tempfile
 from pathlib import Path
 
 import httpx
@@ -22,6 +25,8 @@ from tqdm import tqdm
 ROBOTS = ("baxter", "icub")
 PLANES = ("frontal", "sagittal", "oblique")
 STYLES = ("careful", "not_careful")
+# Outside the repository: a run from a checkout leaves nothing untracked in it.
+DEFAULT_OUT = Path(tempfile.gettempdir()) / "gesto-batch" / "results.jsonl"
 
 
 def requests(count: int, repetitions: int) -> list[dict]:
@@ -57,7 +62,9 @@ async def main_async(args) -> None:
 
     await asyncio.gather(*(worker() for _ in range(args.concurrency)))
     bar.close()
-    with Path(args.out).open("w") as out:
+    path = Path(args.out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w") as out:
         for row in results:
             if row.get("ok"):
                 result = row["result"]
@@ -82,7 +89,8 @@ def main() -> None:
     parser.add_argument("--api-key", default=None)
     parser.add_argument("--full", action="store_true",
                         help="write whole responses (trajectories too), not summaries")
-    parser.add_argument("--out", default="results.jsonl")
+    parser.add_argument("--out", default=str(DEFAULT_OUT),
+                        help="JSON lines file (default: %(default)s)")
     asyncio.run(main_async(parser.parse_args()))
 
 

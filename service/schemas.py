@@ -8,8 +8,14 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 from typing_extensions import TypeAliasType
 
-Style = Literal["careful", "not_careful"]
-Mode = Literal["closest", "time_optimal", "scaled", "exact", "legible"]
+# A TypeAliasType is one named schema in the spec (components/schemas/<its name>), so
+# generated clients get one type for it (`Style`), not one per field that uses it
+# (`TrajectoryRequestStyleType0`, `ProfileRequestStyleType0`, `ProfileStyle`, ...).
+Style = TypeAliasType("Style", Literal["careful", "not_careful"])
+Mode = TypeAliasType("RetimingMode", Literal["closest", "time_optimal", "scaled", "exact",
+                                             "legible"])
+Orientation = TypeAliasType("Orientation", Literal["hold", "free"])
+GoalKind = TypeAliasType("GoalKind", Literal["plane", "target", "waypoints"])
 # "ros" is an alias of "ros1" (the format's name before ROS 2 was offered); a response says
 # which it is: "columnar", "ros1" or "ros2".
 TrajectoryFormat = Literal["columnar", "ros1", "ros2", "ros"]
@@ -67,16 +73,22 @@ class PlaneInfo(BaseModel):
     length: float = Field(description="[m]")
 
 
+ControllerKind = TypeAliasType("ControllerKind", Literal[
+    "rsdk_joint_trajectory_action", "icub_cartesian_controller", "franka_joint_position",
+    "ur_servoj"])
+Interpolation = TypeAliasType("Interpolation", Literal["bezier"])
+FeedForward = TypeAliasType("FeedForward", Literal["inverse_dynamics", "none"])
+
+
 class ControllerInfo(BaseModel):
-    kind: Literal["rsdk_joint_trajectory_action", "icub_cartesian_controller",
-                  "franka_joint_position", "ur_servoj"]
+    kind: ControllerKind
     rate: float = Field(description="[Hz]")
     trajectory_time: float | None = Field(
         description="icub_cartesian_controller: the trajectory time that runs (90% of a step) "
                     "[s], after the controller's lower bound of 10 periods")
-    interpolation: Literal["bezier"] | None = Field(
+    interpolation: Interpolation | None = Field(
         description="rsdk_joint_trajectory_action: interpolation between the trajectory's points")
-    feed_forward: Literal["inverse_dynamics", "none"] | None = Field(
+    feed_forward: FeedForward | None = Field(
         description="rsdk_joint_trajectory_action: inverse_dynamics is its position_w_id mode")
     lookahead_time: float | None = Field(
         None, description="ur_servoj: servoj's lookahead_time [s]")
@@ -120,9 +132,14 @@ class RobotDetail(BaseModel):
     reach: ReachEstimate
 
 
+# Joint positions a request gives, {joint name: rad}: one schema, JointPositions.
+JointPositions = TypeAliasType("JointPositions", Annotated[
+    dict[Annotated[str, Field(max_length=NAME_LENGTH)], float], Field(max_length=64)])
+
+
 class ForwardKinematicsRequest(Strict):
-    start: dict[Annotated[str, Field(max_length=NAME_LENGTH)], float] = Field(
-        max_length=64, description="joint positions {joint name: rad}, every joint")
+    start: JointPositions = Field(
+        description="joint positions {joint name: rad}, every joint")
 
 
 # --- profiles -----------------------------------------------------------------------------
@@ -232,8 +249,8 @@ class TrajectoryRequest(Strict):
     ]})
 
     robot: str = Field(max_length=NAME_LENGTH, description="a robot name, see GET /v1/robots")
-    start: dict[Annotated[str, Field(max_length=NAME_LENGTH)], float] | None = Field(
-        None, max_length=64,
+    start: JointPositions | None = Field(
+        None,
         description="the arm's current joint positions {joint name: rad}, every joint; the "
                     "trajectory starts exactly there. Default: the spec's start configuration "
                     "(a plane's line: the paper's, centred on its hand)")
@@ -246,7 +263,7 @@ class TrajectoryRequest(Strict):
         None, min_length=2, max_length=MAX_WAYPOINTS,
         description="goal: a smooth curve (natural cubic spline, arc-length parametrized) "
                     "from the hand at start through these points [m]")
-    orientation: Literal["hold", "free"] = Field(
+    orientation: Orientation = Field(
         "hold", description="hold: the hand keeps its orientation at start (within 1 degree); "
                             "free: position only (the response says how far it tilted)")
     style: Style | None = Field(None, description="sample a profile of this style")
@@ -484,14 +501,14 @@ class Legibility(BaseModel):
 class PathInfo(BaseModel):
     """Where the hand went: the goal, the start, and how the arm followed the path."""
 
-    goal: Literal["plane", "target", "waypoints"]
+    goal: GoalKind
     length: float = Field(description="[m], along the path")
     start: dict[str, float] = Field(description="the trajectory's first point {joint: rad}")
     hand_start: list[float] = Field(description="the hand at start [m]")
     hand_end: list[float] = Field(description="the hand at the path's end [m]")
     hand: list[list[float]] = Field(description="the planned hand position at every tick of "
                                                 "the trajectory [m]")
-    orientation: Literal["hold", "free"]
+    orientation: Orientation
     tilt: float = Field(description="largest angle of the hand from its start orientation "
                                     "along the path [deg]")
     largest_joint_step: float = Field(description="largest change of one joint between "

@@ -78,14 +78,29 @@ def _batch(resources, batch: BatchRequest) -> BatchResponse:
     return BatchResponse(results=results)
 
 
+# The PNG's bytes as binary content, so generated clients return them: image/png, and
+# application/octet-stream for generators that know no image types (openapi-python-client
+# reads only JSON, text and octet-stream bodies), answered as such when Accept asks for it.
+PNG = {"schema": {"type": "string", "format": "binary"}}
+
+
 @router.post("/plot", name="plot_trajectory", response_class=Response, responses={
-    200: {"content": {"image/png": {}}, "description": "desired, planned, executed speed"},
+    200: {"content": {"image/png": PNG, "application/octet-stream": PNG},
+          "description": "a PNG of desired, planned, executed speed"},
     **ERRORS})
 async def plot_trajectory(request: TrajectoryRequest, resources: Ready,
                           http: Request) -> Response:
     """The same request, answered with a PNG of desired, planned and executed hand speed."""
     png = await compute(http, resources, _plot, resources, request)
-    return Response(png, media_type="image/png")
+    return Response(png, media_type=_png_media_type(http.headers.get("accept", "")))
+
+
+def _png_media_type(accept: str) -> str:
+    """image/png, unless the client accepts application/octet-stream and not image/png."""
+    types = {part.split(";")[0].strip().lower() for part in accept.split(",")}
+    if "application/octet-stream" in types and not types & {"image/png", "image/*"}:
+        return "application/octet-stream"
+    return "image/png"
 
 
 def _plot(resources, request: TrajectoryRequest) -> bytes:

@@ -212,6 +212,24 @@ def test_plot_is_a_png(client):
     assert response.content[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_plot_is_octet_stream_when_only_that_is_accepted(client):
+    """For generators that know no image type; the spec declares both as binary content."""
+    from service.routers.trajectories import _png_media_type
+
+    response = client.post("/v1/trajectories/plot", json={**BASE, "validate": False},
+                           headers={"accept": "application/octet-stream"})
+    assert response.status_code == 200
+    assert response.headers["content-type"] == "application/octet-stream"
+    assert response.content[:8] == b"\x89PNG\r\n\x1a\n"
+    for accept in ("", "*/*", "image/png", "image/*, application/octet-stream",
+                   "application/octet-stream;q=0.5, image/png"):
+        assert _png_media_type(accept) == "image/png", accept
+    content = client.app.openapi()["paths"]["/v1/trajectories/plot"]["post"]["responses"]
+    for media in ("image/png", "application/octet-stream"):
+        assert content["200"]["content"][media]["schema"] == {"type": "string",
+                                                              "format": "binary"}
+
+
 def test_docs_are_served_without_a_cdn(client):
     for page in ("/docs", "/redoc"):
         html = client.get(page).text
