@@ -14,7 +14,7 @@ from service.dependencies import Admission
 from service.middleware import RequestGate
 from service.observability import configure_logging, metrics_response, observe
 from service.resources import Loader
-from service.routers import health, profiles, robots, trajectories
+from service.routers import health, playground, profiles, robots, trajectories
 from service.security import api_key_header, bearer
 from service.settings import Settings, get_settings
 
@@ -85,6 +85,7 @@ def create_app(settings: Settings | None = None, wait: bool = False) -> FastAPIO
     app.state.admission = Admission(settings.compute_threads, settings.compute_queue)
     problems.install(app)
     app.include_router(health.router)
+    app.include_router(playground.router)  # the page; not in the spec
     for router in (robots.router, profiles.router, trajectories.router):
         # Declared for the spec; enforced by RequestGate before the body is parsed.
         app.include_router(router, dependencies=[Depends(bearer), Depends(api_key_header)])
