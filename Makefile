@@ -4,7 +4,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: install serve test lint bench system-deps
+.PHONY: install serve test lint bench system-deps docs
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || python3 -m venv $(VENV)
@@ -41,3 +41,6 @@ bench: $(STAMP) system-deps
 	$(PY) bench/generative_bench.py
 	$(PY) bench/service_bench.py
 	$(PY) bench/scale_bench.py
+
+docs: $(STAMP)
+	$(VENV)/bin/mkdocs serve -a localhost:8001

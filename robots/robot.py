@@ -157,6 +157,16 @@ class Robot:
         pin.forwardKinematics(self.model, data, q)
         return pin.updateFramePlacement(self.model, data, self.frame_id).homogeneous
 
+    def joint_origins(self, q: np.ndarray) -> np.ndarray:
+        """Where each joint's frame and then the hand are at ``q`` [m], in the base frame,
+        shape (n_joints + 1, 3): the arm's stick figure (the playground draws it)."""
+        q = self.check_configuration(q)
+        data = self._data
+        pin.forwardKinematics(self.model, data, q)
+        hand = pin.updateFramePlacement(self.model, data, self.frame_id).translation
+        return np.array([data.oMi[i].translation for i in range(1, self.model.njoints)]
+                        + [hand])
+
     def pose_and_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Pose (4x4) and Jacobian (6xn, base-frame aligned) without the configuration check."""
         data = self._data

@@ -14,6 +14,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated
 
+import numpy as np
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
 from pydantic import BaseModel, ConfigDict, Field
@@ -78,23 +79,13 @@ class FramesResponse(BaseModel):
 @router.post("/v1/playground/frames", response_model=FramesResponse)
 def frames(body: FramesRequest, resources: Ready) -> FramesResponse:
     """Where the base, every joint and the hand are at each sample: the arm's stick figure."""
-    import pinocchio as pin
-
     robot = resources.robots.get(body.robot)
     if robot is None:
         raise robots.UnknownRobot(body.robot, sorted(resources.robots))
-    model = robot.model
-    data = model.createData()
     out = []
     for row in body.positions:
-        q = robot.check_configuration(row)
-        pin.forwardKinematics(model, data, q)
-        hand = pin.updateFramePlacement(model, data, robot.frame_id).translation
-        points = [[0.0, 0.0, 0.0]]
-        points += [[round(float(v), 5) for v in data.oMi[i].translation]
-                   for i in range(1, model.njoints)]
-        points.append([round(float(v), 5) for v in hand])
-        out.append(points)
-    return FramesResponse(robot=robot.name, base_frame=robot.base_frame,
-                          points=["base", *list(model.names)[1:], robot.spec.end_effector_frame],
+        points = np.vstack([np.zeros((1, 3)), robot.joint_origins(row)])
+        out.append(np.round(points, 5).tolist())
+    names = ["base", *list(robot.model.names)[1:], robot.spec.end_effector_frame]
+    return FramesResponse(robot=robot.name, base_frame=robot.base_frame, points=names,
                           frames=out)
