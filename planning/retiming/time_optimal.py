@@ -17,13 +17,17 @@ from __future__ import annotations
 import functools
 import itertools
 import logging
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import toppra
 import toppra.algorithm
 import toppra.constraint
+from toppra.algorithm.algorithm import ParameterizationReturnCode
+from toppra.constants import MAX_TRIES, SMALL, TINY
 from toppra.interpolator import AbstractGeometricPath
+from toppra.solverwrapper.cy_seidel_solverwrapper import seidelWrapper
 
 from planning.errors import RetimingFailed
 from planning.ik import JointPath
@@ -149,13 +153,76 @@ def time_optimal(path: JointPath, grid: PathGrid, velocity: np.ndarray,
 
 def _time_optimal(path: JointPath, grid: PathGrid, velocity: np.ndarray,
                   acceleration: np.ndarray, cap: np.ndarray | None) -> np.ndarray:
-    instance = toppra_instance(path, grid, velocity, acceleration, cap)
-    _, sd, _ = instance.compute_parameterization(0.0, 0.0)
+    constraints = _constraints(tuple(map(float, velocity)), tuple(map(float, acceleration)))
+    if cap is not None:
+        constraints = (*constraints, SpeedCap(cap))
+    solver = seidelWrapper(list(constraints), _GridPath(path, grid), np.array(grid.s),
+                           solve_lp1d=True)
+    sd, code = parametrize_from_rest(solver)
     if sd is None or not np.all(np.isfinite(sd)):
-        code = instance.problem_data.return_code
         raise RetimingFailed(f"TOPP-RA found no parametrization of the path within the joint "
                              f"limits ({code})")
-    return np.maximum(np.asarray(sd, dtype=float), 0.0) ** 2
+    return np.maximum(sd, 0.0) ** 2
+
+
+def parametrize_from_rest(solver) -> tuple[np.ndarray | None, ParameterizationReturnCode]:
+    """``TOPPRA(...).compute_parameterization(0, 0)``'s sdot on the nodes and return code, on
+    toppra's own seidel ``solver`` wrapper: the same solver calls with the same arguments in
+    the same order, so the same answer to the bit (a test checks), without the per-node
+    Python around them (array allocations, NaN checks on arrays, debug logging), which is
+    three quarters of toppra's time on these grids.
+
+    Backward, the controllable sets K_i = [lo_i, hi_i] of b = sdot^2 from rest at the end;
+    forward, from rest, the largest path acceleration that keeps the next b controllable,
+    with toppra's margins (``TINY``, 0.9999) and its retries when a step is infeasible.
+    """
+    solve = solver.solve_stagewise_optim
+    n = solver.get_no_stages()
+    nan = math.nan
+    lower, upper = np.zeros(n + 1), np.zeros(n + 1)
+    g_upper = np.zeros(solver.get_no_vars())
+    g_upper[0], g_upper[1] = 1e-9, -1.0
+    g_lower = -g_upper
+    solver.setup_solver()
+    below, above = 0.0, 0.0  # K_N: rest at the end
+    for i in range(n - 1, -1, -1):
+        highest = solve(i, None, g_upper, nan, nan, below, above)[1]
+        lowest = solve(i, None, g_lower, nan, nan, below, above)[1]
+        below, above = (0.0 if lowest < 0.0 else lowest), highest
+        if math.isnan(below) or math.isnan(above):
+            return None, ParameterizationReturnCode.FailUncontrollable
+        lower[i], upper[i] = below, above
+    solver.close_solver()
+    if lower[0] > SMALL or upper[0] + SMALL < 0.0:  # rest at the start is not controllable
+        return None, ParameterizationReturnCode.FailUncontrollable
+
+    deltas = solver.get_deltas()
+    b = np.zeros(n + 1)
+    gradient = np.zeros(solver.get_no_vars())
+    gradient[1] = -1.0
+    solver.setup_solver()
+    i, tries, x = 0, 0, 0.0
+    while i < n:
+        gradient[0] = -2.0 * deltas[i]
+        u = solve(i, None, gradient, x, x, lower[i + 1], upper[i + 1])[0]
+        if math.isnan(u):  # just infeasible by round-off: toppra retries a hair slower
+            if tries < MAX_TRIES:
+                x = max(x - TINY, 0.999 * x)
+                b[i] = x
+                tries += 1
+                continue
+            b[i + 1:] = nan
+            break
+        tries = 0
+        following = x + 2.0 * deltas[i] * u
+        following = max(following - TINY, 0.9999 * following)
+        x = min(upper[i + 1], max(lower[i + 1], following))
+        b[i + 1] = x
+        i += 1
+    solver.close_solver()
+    sd = np.sqrt(b)
+    return sd, (ParameterizationReturnCode.ErrUnknown if np.isnan(sd).any()
+                else ParameterizationReturnCode.Ok)
 
 
 def envelope_from(grid: PathGrid, b: np.ndarray, duration: float) -> Envelope:
