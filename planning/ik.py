@@ -233,10 +233,10 @@ class JointPath(AbstractGeometricPath):
 
     @functools.cached_property
     def tilt(self) -> float:
-        first = self.robot.pose(self.configurations[0])[:3, :3]
-        return float(np.rad2deg(max(
-            np.linalg.norm(rotation_error(first, self.robot.pose(q)[:3, :3]))
-            for q in self.configurations)))
+        first = self.robot.pose(self.configurations[0])
+        goal = (*first[:3, 3].tolist(), *first[:3, :3].ravel().tolist())
+        turned = max(_pose_errors(self.robot.pose(q), goal)[1] for q in self.configurations)
+        return float(np.rad2deg(math.sqrt(turned)))
 
     def __call__(self, path_positions, order: int = 0) -> np.ndarray:
         return self._spline(path_positions, order)
@@ -311,6 +311,10 @@ def joint_path(robot: Robot, path: CartesianPath, options: IKOptions = IKOptions
 
 
 REFINE_ROUNDS = 4  # halvings of an interval whose midpoint misses the path
+# A midpoint misses when it is off by more than half the tolerance (squared, as the pose error
+# comes).
+MIDPOINT_POSITION2 = (0.5 * POSITION_TOLERANCE) ** 2
+MIDPOINT_ORIENTATION2 = (0.5 * ORIENTATION_TOLERANCE) ** 2
 INNER = np.linspace(0.0, 1.0, 10)[1:-1]  # where the limits are checked between IK nodes
 
 
@@ -388,16 +392,15 @@ class _March:
             targets = self.path(middle)
             steep = np.abs(np.diff(solutions, axis=0)).max(axis=1) > MAX_JOINT_STEP
             bad = []
+            rotation = self.rotation.ravel().tolist()
             for i, q in enumerate(spline(middle)):
                 if steep[i]:
                     bad.append(i)
                     continue
-                pose = robot.pose(q)
-                miss = np.linalg.norm(pose[:3, 3] - targets[i]) > 0.5 * POSITION_TOLERANCE
-                if self.hold and not miss:
-                    turn = np.linalg.norm(rotation_error(self.rotation, pose[:3, :3]))
-                    miss = turn > 0.5 * ORIENTATION_TOLERANCE
-                if miss:
+                position2, orientation2, _ = _pose_errors(
+                    robot.pose(q), (*targets[i].tolist(), *rotation))
+                if position2 > MIDPOINT_POSITION2 or (self.hold
+                                                      and orientation2 > MIDPOINT_ORIENTATION2):
                     bad.append(i)
             if not bad:
                 return nodes, solutions, spline

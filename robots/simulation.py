@@ -17,6 +17,7 @@ repeated executions spread the way a real robot's do.
 from __future__ import annotations
 
 import copy
+import threading
 import time as clock
 from dataclasses import dataclass
 from typing import Protocol
@@ -147,10 +148,12 @@ def simulate_batch(robot: Robot, trajectory: Trajectory,
     if setpoints.shape[0] < nstep:
         setpoints = np.vstack([setpoints, np.repeat(setpoints[-1:], nstep - len(setpoints), 0)])
 
+    workspace = _workspace(nominal)
+    data = workspace.data
     models, states, first_sensors = [], [], []
-    for p in perturbations:
-        model = _perturbed(nominal, p)
-        data = mujoco.MjData(model)
+    for b, p in enumerate(perturbations):
+        model = _perturbed(nominal, p, workspace.model(b))
+        mujoco.mj_resetData(model, data)  # as a fresh MjData starts
         start = np.clip(np.asarray(trajectory.positions[0]) + p.start_offset,
                         robot.limits.position_lower, robot.limits.position_upper)
         data.qpos[:robot.dof] = start
@@ -165,7 +168,7 @@ def simulate_batch(robot: Robot, trajectory: Trajectory,
         states.append(state)
 
     started = clock.perf_counter()
-    state_out, sensors = _rollout(models, nominal, np.array(states), setpoints)
+    state_out, sensors = _rollout(models, data, np.array(states), setpoints)
     wall = (clock.perf_counter() - started) / len(models)
 
     n = robot.dof
@@ -202,11 +205,13 @@ def _joint_torques(sensors: np.ndarray, n: int, elastic: list[int]) -> np.ndarra
 ROLLOUT_CHUNK = 1000  # physics steps per roll-out call: a cancellation point every 2 s simulated
 
 
-def _rollout(models, nominal, states: np.ndarray, setpoints: np.ndarray):
+def _rollout(models, data: mujoco.MjData, states: np.ndarray, setpoints: np.ndarray):
     """``mujoco.rollout`` over every model, in chunks of ``ROLLOUT_CHUNK`` steps, each chunk
     starting from the last state of the one before, with a ``cancellation.check()`` between
-    chunks. Chunked and whole roll-outs give the same states (a test checks)."""
-    data = [mujoco.MjData(nominal)]
+    chunks, on the scratch ``data`` (reset first, so it starts as a fresh one). Chunked and
+    whole roll-outs give the same states (a test checks)."""
+    mujoco.mj_resetData(models[0], data)
+    data = [data]
     outputs, sensor_parts = [], []
     initial = states
     for start in range(0, setpoints.shape[0], ROLLOUT_CHUNK):
@@ -232,8 +237,43 @@ def _check(robot: Robot, trajectory: Trajectory) -> None:
     robot.check_configuration(trajectory.positions[0])
 
 
-def _perturbed(nominal: mujoco.MjModel, p: Perturbation) -> mujoco.MjModel:
-    model = copy.copy(nominal)
+@dataclass
+class _Workspace:
+    """What simulating on one model allocates, kept per thread and reused: an MjData (making
+    one costs about 2 ms here, as much as a hundred physics steps of a 7-joint arm) and the
+    copies of the model that perturbations write into (1 ms each)."""
+
+    nominal: mujoco.MjModel
+    data: mujoco.MjData
+    copies: list
+
+    def model(self, index: int) -> mujoco.MjModel:
+        while len(self.copies) <= index:
+            self.copies.append(copy.copy(self.nominal))
+        return self.copies[index]
+
+
+_WORKSPACES = threading.local()
+MAX_KEPT_COPIES = 16  # a batch of more repetitions makes its extra copies and drops them
+
+
+def _workspace(nominal: mujoco.MjModel) -> _Workspace:
+    """This thread's workspace for ``nominal`` (held with it, so its id is not reused)."""
+    kept = getattr(_WORKSPACES, "by_model", None)
+    if kept is None:
+        kept = _WORKSPACES.by_model = {}
+    workspace = kept.get(id(nominal))
+    if workspace is None or workspace.nominal is not nominal:
+        workspace = kept[id(nominal)] = _Workspace(nominal, mujoco.MjData(nominal), [])
+    del workspace.copies[MAX_KEPT_COPIES:]
+    return workspace
+
+
+def _perturbed(nominal: mujoco.MjModel, p: Perturbation, model: mujoco.MjModel
+               ) -> mujoco.MjModel:
+    """``model`` (a copy of ``nominal``) with the perturbation's gains, friction and damping:
+    every value a perturbation changes is written, from the nominal one, so a reused copy
+    ends as a fresh one would."""
     n = p.gain_scale.size  # the servos come first; feed-forward motors after them
     kp = nominal.actuator_gainprm[:n, 0] * p.gain_scale
     kv = -nominal.actuator_biasprm[:n, 2] * p.gain_scale
