@@ -60,7 +60,9 @@ def case_times(robot, plane: str, style: str, sampler, classify, repeat: int) ->
     desired = rescale(profile, path.length)
     retiming = retime(joints, desired, "closest")
     return {
-        "U": unit(joints, repeat),
+        # U is short and the machine shared: the best of more tries keeps its noise from
+        # inflating the ratios (a larger best-of can only make U smaller, ratios larger).
+        "U": unit(joints, max(repeat, U_REPEAT)),
         "request": best(lambda: plan(robot, plane, profile, validate=True, repetitions=1,
                                      classifier=classify, style=style), repeat),
         "plan": best(lambda: plan(robot, plane, profile), repeat),
@@ -72,6 +74,7 @@ def case_times(robot, plane: str, style: str, sampler, classify, repeat: int) ->
     }
 
 
+U_REPEAT = 15
 TARGETS = {"request": 2.5, "plan": 1.2, "ik": 0.4, "closest": 0.6, "validation": 1.0,
            "sample": None}
 
