@@ -272,7 +272,12 @@ def median_metrics(metrics: list[TrackingMetrics]) -> dict:
     for name, value in metrics[0].__dict__.items():
         if isinstance(value, float) or value is None:
             values = [getattr(m, name) for m in metrics]
-            out[name] = None if any(v is None for v in values) else float(np.median(values))
+            if any(v is None for v in values):
+                out[name] = None
+            elif len(values) == 1:  # its own median, as np.median gives it (-0.0 as 0.0)
+                out[name] = float(values[0]) + 0.0
+            else:
+                out[name] = float(np.median(values))
         elif name == "limits_exceeded":
             out[name] = sorted({j for m in metrics for j in m.limits_exceeded})
         else:
