@@ -118,7 +118,7 @@ def _solve_pose(robot, target_position, target_rotation, q0, rest, lower, upper,
             jac, error = jac[:3], error[:3]
         step = _limited_step(jac, np.array(error), gain * (rest - q) if gain else None, q,
                              lower, upper)
-        largest = max(float(step.max()), -float(step.min()))
+        largest = float(np.abs(step).max())
         if largest > MAX_STEP:
             step *= MAX_STEP / largest
         q = np.minimum(np.maximum(q + step, lower), upper)
