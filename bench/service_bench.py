@@ -1,6 +1,9 @@
-"""HTTP overhead: end-to-end latency of a validated trajectory request against the in-process
-``planning.plan`` of the same request [target: at most 1.3x], and the response size at 100 Hz
-[target: under 200 kB]. Both measured in one run, sequentially, medians.
+"""HTTP overhead: end-to-end latency of a validated trajectory request against the service's
+own work for it in process (``compose.run`` and the response object, with the same resources:
+both legibility judges) [target: at most 1.2x], and the response size at 100 Hz [target: under
+200 kB]. Measured in one run, sequentially, medians; ``plan_one_judge_ms`` is
+``planning.plan`` with one judge, what this bench compared against before (the second judge
+is work the service does, not HTTP's).
 
     .venv/bin/python bench/service_bench.py [--runs 30] [--model PATH]
 """
@@ -19,7 +22,11 @@ import planning
 import robots
 from generative import CarefulnessClassifier, Sampler
 from generative.checkpoint import DEFAULT_CHECKPOINT
+from service import compose
 from service.localserver import serve
+from service.resources import load_resources
+from service.schemas import TrajectoryRequest
+from service.settings import Settings
 
 CASES = [
     {"robot": "baxter", "plane": "frontal", "style": "careful"},
@@ -29,7 +36,21 @@ CASES = [
 ]
 
 
-def in_process(model: Path, case: dict, seeds: list[int]) -> list[float]:
+def in_process(resources, case: dict, seeds: list[int]) -> list[float]:
+    """The service's own work for each request, in this process: the same resources (both
+    legibility judges), ``compose.run`` and the response object, without HTTP and JSON."""
+    times = []
+    for seed in seeds:
+        started = time.perf_counter()
+        request = TrajectoryRequest(**case, seed=seed)
+        outcome = compose.run(resources, request)
+        compose.response_body(outcome, request, resources.robots[request.robot].base_frame)
+        times.append(time.perf_counter() - started)
+    return times
+
+
+def plain_plan(model: Path, case: dict, seeds: list[int]) -> list[float]:
+    """``planning.plan`` with one judge, as a Python caller would call it (for reference)."""
     sampler = Sampler.load(model)
     classify = CarefulnessClassifier.load(model).predict_proba
     robot = robots.get_robot(case["robot"])
@@ -62,14 +83,22 @@ def main() -> None:
     args = parser.parse_args()
     seeds = list(range(args.runs))
     report = []
+    resources = load_resources(Settings(model_path=args.model))
     with serve(args.model) as (url, _):
         for case in CASES:
             over_http(url, case, seeds[:3])  # warm-up: solver caches, thread pool
-            in_process(args.model, case, seeds[:3])
-            local = in_process(args.model, case, seeds)
-            remote, sizes = over_http(url, case, seeds)
+            in_process(resources, case, seeds[:3])
+            # Interleaved, seed by seed, so that the machine's drift hits both alike.
+            local, remote, sizes = [], [], []
+            for seed in seeds:
+                local += in_process(resources, case, [seed])
+                took, size = over_http(url, case, [seed])
+                remote += took
+                sizes += size
+            plain = plain_plan(args.model, case, seeds)
             report.append({
                 **case,
+                "plan_one_judge_ms": 1000 * statistics.median(plain),
                 "in_process_ms": 1000 * statistics.median(local),
                 "http_ms": 1000 * statistics.median(remote),
                 "ratio": statistics.median(remote) / statistics.median(local),
