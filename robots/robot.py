@@ -135,7 +135,7 @@ class Robot:
             bad = ~np.isfinite(q) | (q < lower - LIMIT_TOLERANCE) | (q > upper + LIMIT_TOLERANCE)
             i = int(np.argmax(bad))
             raise InvalidConfiguration(
-                f"{self.name}: joint {self.joint_names[i]} = {q[i]!r} rad lies outside its "
+                f"{self.name}: joint {self.joint_names[i]} = {float(q[i])!r} rad lies outside its "
                 f"limits [{lower[i]:.4f}, {upper[i]:.4f}] rad"
             )
         return q

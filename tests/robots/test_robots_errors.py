@@ -96,8 +96,10 @@ def test_configuration_errors(name):
     q = np.array(robot.start_configuration)
     q[1] = robot.limits.position_upper[1] + 0.5
     with pytest.raises(robots.InvalidConfiguration,
-                       match=f"joint {robot.joint_names[1]} = .* outside its limits"):
+                       match=f"joint {robot.joint_names[1]} = .* outside its limits") as error:
         robot.fk(q)
+    # The value as a user wrote it, not numpy's repr (np.float64(...)).
+    assert f"= {float(q[1])!r} rad" in str(error.value) and "np." not in str(error.value)
     q[1] = np.nan
     with pytest.raises(robots.InvalidConfiguration, match="nan"):
         robot.jacobian(q)
