@@ -268,16 +268,17 @@ def median_metrics(metrics: list[TrackingMetrics]) -> dict:
     """Median of each numeric metric over repetitions (the union of exceeded joints)."""
     if not metrics:
         raise InvalidArgument("no repetitions to summarize")
+    first = metrics[0].__dict__
+    numeric = [name for name, value in first.items() if isinstance(value, float) or value is None]
+    rows = [[getattr(m, name) for name in numeric] for m in metrics]
+    missing = {name for row in rows for name, v in zip(numeric, row, strict=True) if v is None}
+    # One median call for every metric: per column, the same values as np.median of each.
+    table = np.array([[np.nan if v is None else v for v in row] for row in rows], dtype=float)
+    medians = dict(zip(numeric, np.median(table, axis=0).tolist(), strict=True))
     out: dict = {}
-    for name, value in metrics[0].__dict__.items():
-        if isinstance(value, float) or value is None:
-            values = [getattr(m, name) for m in metrics]
-            if any(v is None for v in values):
-                out[name] = None
-            elif len(values) == 1:  # its own median, as np.median gives it (-0.0 as 0.0)
-                out[name] = float(values[0]) + 0.0
-            else:
-                out[name] = float(np.median(values))
+    for name, value in first.items():
+        if name in medians:
+            out[name] = None if name in missing else medians[name]
         elif name == "limits_exceeded":
             out[name] = sorted({j for m in metrics for j in m.limits_exceeded})
         else:
