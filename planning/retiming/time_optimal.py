@@ -110,18 +110,32 @@ class SpeedCap(toppra.constraint.LinearConstraint):
         return None, None, None, None, None, None, xbound
 
 
+def _constraint_list(velocity: np.ndarray, acceleration: np.ndarray,
+                     cap: np.ndarray | None) -> list:
+    constraints = list(_constraints(tuple(map(float, velocity)),
+                                    tuple(map(float, acceleration))))
+    if cap is not None:
+        constraints.append(SpeedCap(cap))
+    return constraints
+
+
 def toppra_instance(path: JointPath, grid: PathGrid, velocity: np.ndarray,
                     acceleration: np.ndarray, cap: np.ndarray | None = None
                     ) -> toppra.algorithm.TOPPRA:
     """toppra's TOPPRA on ``grid`` under joint velocity [rad/s] and acceleration [rad/s^2]
     limits, shape (n,) each, and b <= ``cap`` [m^2/s^2] on the nodes when given, with the
     seidel solver (its exact 2-D LP)."""
-    constraints = list(_constraints(tuple(map(float, velocity)),
-                                    tuple(map(float, acceleration))))
-    if cap is not None:
-        constraints.append(SpeedCap(cap))
-    return toppra.algorithm.TOPPRA(constraints, _GridPath(path, grid),
-                                   gridpoints=np.array(grid.s), solver_wrapper="seidel")
+    return toppra.algorithm.TOPPRA(_constraint_list(velocity, acceleration, cap),
+                                   _GridPath(path, grid), gridpoints=np.array(grid.s),
+                                   solver_wrapper="seidel")
+
+
+def seidel_solver(path: JointPath, grid: PathGrid, velocity: np.ndarray,
+                  acceleration: np.ndarray, cap: np.ndarray | None = None) -> seidelWrapper:
+    """The solver wrapper ``toppra_instance`` builds, without TOPPRA's solver discovery: what
+    ``parametrize_from_rest`` drives."""
+    return seidelWrapper(_constraint_list(velocity, acceleration, cap), _GridPath(path, grid),
+                         np.array(grid.s), solve_lp1d=True)
 
 
 def time_optimal(path: JointPath, grid: PathGrid, velocity: np.ndarray,
@@ -153,12 +167,7 @@ def time_optimal(path: JointPath, grid: PathGrid, velocity: np.ndarray,
 
 def _time_optimal(path: JointPath, grid: PathGrid, velocity: np.ndarray,
                   acceleration: np.ndarray, cap: np.ndarray | None) -> np.ndarray:
-    constraints = _constraints(tuple(map(float, velocity)), tuple(map(float, acceleration)))
-    if cap is not None:
-        constraints = (*constraints, SpeedCap(cap))
-    solver = seidelWrapper(list(constraints), _GridPath(path, grid), np.array(grid.s),
-                           solve_lp1d=True)
-    sd, code = parametrize_from_rest(solver)
+    sd, code = parametrize_from_rest(seidel_solver(path, grid, velocity, acceleration, cap))
     if sd is None or not np.all(np.isfinite(sd)):
         raise RetimingFailed(f"TOPP-RA found no parametrization of the path within the joint "
                              f"limits ({code})")
