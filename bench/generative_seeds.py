@@ -5,7 +5,9 @@
     .venv/bin/python bench/generative_seeds.py --model cgan --seeds 0 1
 
 Each seed is trained with the family's default recipe (``generative.recipes``), the shipped
-checkpoint standing in for its own seed when its settings are the defaults. All runs are
+checkpoint standing in for its own seed when its settings are the defaults, and sampled
+with the family's default sampling settings (guidance, style filter: they do not change
+the trained weights, so a run kept from before a change of them is reused). All runs are
 evaluated together by ``generative.evaluate.evaluate`` (same real movements, same judges;
 the baselines are in ``gesto evaluate``'s report, not repeated here), and the table is
 written to ``OUT/seeds.md`` and ``OUT/seeds.json`` with the training time of each run.
@@ -27,17 +29,31 @@ from pathlib import Path
 from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint, save_checkpoint
 from generative.dataset import load_dataset
 from generative.evaluate import evaluate, markdown_table, split_ids_from_info
+from generative.flow_model import SAMPLING_SETTINGS as FLOW_SAMPLING
 from generative.recipes import configs, train_family
 from generative.sample import Sampler
 
+SAMPLING_SETTINGS = {"flow": FLOW_SAMPLING}
+"""Per family, the model-config fields that only sampling reads."""
+
 
 def _is_default_recipe(checkpoint: dict, family: str) -> bool:
+    """Whether ``checkpoint`` was trained with the family's default recipe; the sampling
+    settings (``SAMPLING_SETTINGS``) do not count, they are applied by ``_with_defaults``."""
     model, training = configs(family, seed=checkpoint["train_config"]["seed"])
     stored = {**checkpoint["model_config"], **checkpoint["train_config"]}
     wanted = {**asdict(model), **asdict(training)}
-    wanted.pop("max_len")
-    stored.pop("max_len")
+    for key in ("max_len", *SAMPLING_SETTINGS.get(family, ())):
+        wanted.pop(key, None)
+        stored.pop(key, None)
     return {k: (tuple(v) if isinstance(v, list) else v) for k, v in stored.items()} == wanted
+
+
+def _with_defaults(checkpoint: dict, family: str) -> dict:
+    """``checkpoint`` with the family's default sampling settings."""
+    model, _ = configs(family)
+    settings = {key: getattr(model, key) for key in SAMPLING_SETTINGS.get(family, ())}
+    return {**checkpoint, "model_config": {**checkpoint["model_config"], **settings}}
 
 
 def main() -> int:
@@ -76,7 +92,7 @@ def main() -> int:
         if ids is not None and this != ids:
             raise SystemExit(f"{name} was trained on another split than the first run")
         ids = this
-        generators[name] = Sampler(checkpoint, path)
+        generators[name] = Sampler(_with_defaults(checkpoint, args.model), path)
     start = time.perf_counter()
     report = evaluate(
         generators,

@@ -153,6 +153,8 @@ def field_from_checkpoint(checkpoint: dict, path: str | Path = "checkpoint"):
             # table lacks the "no label" row, which unguided sampling never reads.
             config["guidance"] = 1.0
             state["labels"] = torch.cat([state["labels"], torch.zeros_like(state["labels"][:1])])
+        # Checkpoints from before the style filter are sampled without it.
+        config.setdefault("style_filter", 0.0)
         field = VelocityField(FlowConfig(**config))
         field.load_state_dict(state)
     except (TypeError, KeyError, RuntimeError) as error:

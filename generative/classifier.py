@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from generative.errors import InvalidCheckpoint, InvalidProfile
-from generative.features import crossing_span, peak_time, resample, rest_to_rest
+from generative.features import REST_FRACTION, crossing_span, peak_time, resample, rest_to_rest
 from generative.profile import STYLES, check_speed
 
 SHAPE_POINTS = 12
@@ -75,6 +75,60 @@ def features(speed: np.ndarray, dt: float, dataset_dt: float) -> np.ndarray:
             *shape[1:-1],
         ]
     )
+
+
+def batch_features(speed: np.ndarray, lengths: np.ndarray, dt: float) -> np.ndarray:
+    """``features`` of many profiles at once, already at the classifier's rate ``dt`` (no
+    resampling): padded speed (n, T) [m/s], zero after each of the (n,) ``lengths``, each
+    with a positive peak and at least 3 samples -> (n, len(FEATURES)). The same values as
+    ``features`` row by row (to rounding), without its Python loop: the sampler's style
+    filter scores every draw."""
+    speed = np.asarray(speed, dtype=np.float64)
+    lengths = np.asarray(lengths, dtype=np.int64)
+    n, t = speed.shape
+    rows = np.arange(n)
+    inside = np.arange(t)[None, :] < lengths[:, None]
+    s = np.where(inside, speed, 0.0)
+    peak = s.max(1)
+
+    def ratio(numerator, denominator, use):
+        return np.divide(numerator, denominator, out=np.zeros(n), where=use)
+
+    # The crossings of REST_FRACTION of the peak, interpolated (``crossing_span``).
+    threshold = REST_FRACTION * peak
+    above = inside & (s >= threshold[:, None])
+    first = above.argmax(1)
+    last = t - 1 - above[:, ::-1].argmax(1)
+    low, high = s[rows, np.maximum(first - 1, 0)], s[rows, first]
+    start = np.where(first > 0, (first - 1 + ratio(threshold - low, high - low, first > 0)) * dt,
+                     0.0)
+    after = last < lengths - 1
+    high, low = s[rows, last], s[rows, np.minimum(last + 1, t - 1)]
+    end = np.where(after, (last + ratio(high - threshold, high - low, after)) * dt,
+                   (lengths - 1) * dt)
+    duration = np.maximum(end - start, dt)
+    # The peak refined by a parabola (``peak_time``).
+    i = s.argmax(1)
+    left, mid, right = s[rows, np.maximum(i - 1, 0)], s[rows, i], s[rows, np.minimum(i + 1, t - 1)]
+    curvature = left - 2.0 * mid + right
+    refine = (i > 0) & (i < lengths - 1) & (curvature < 0.0)
+    peak_at = (i + np.where(refine, 0.5 * ratio(left - right, curvature, refine), 0.0)) * dt
+
+    def at(times: np.ndarray) -> np.ndarray:
+        """Row-wise linear interpolation at (n, K) times [s], clamped like ``np.interp``."""
+        x = np.clip(times / dt, 0.0, (lengths - 1)[:, None])
+        j = np.minimum(np.floor(x).astype(np.int64), (lengths - 2)[:, None])
+        a, b = np.take_along_axis(s, j, 1), np.take_along_axis(s, j + 1, 1)
+        return a + (x - j) * (b - a)
+
+    shape = at(start[:, None] + duration[:, None] * np.linspace(0.0, 1.0, SHAPE_POINTS + 2))
+    span = at(start[:, None] + (end - start)[:, None] * np.linspace(0.0, 1.0, 64))
+    return np.column_stack([
+        np.log(duration),
+        (peak_at - start) / duration,
+        span.mean(1) / peak,
+        shape[:, 1:-1] / peak[:, None],
+    ])
 
 
 def _sigmoid(x: np.ndarray) -> np.ndarray:
@@ -154,6 +208,15 @@ class CarefulnessClassifier:
         every ``dt`` [s]. Invariant to multiplying ``speed`` by a positive constant."""
         x = (features(speed, dt, self.dt) - self._mean) / self._scale
         return float(_sigmoid(np.array(x @ self._weights + self._bias)))
+
+    def predict_proba_batch(self, speed: np.ndarray, lengths: np.ndarray, dt: float) -> np.ndarray:
+        """(n,) P(careful) of padded profiles (n, T) [m/s] of ``lengths``, sampled every
+        ``dt`` [s]: ``batch_features`` at the classifier's own rate, else row by row."""
+        if abs(dt - self.dt) <= 1e-9 * self.dt:
+            x = (batch_features(speed, lengths, self.dt) - self._mean) / self._scale
+            return _sigmoid(x @ self._weights + self._bias)
+        rows = zip(speed, lengths, strict=True)
+        return np.array([self.predict_proba(row[:length], dt) for row, length in rows])
 
     def predict(self, speed: np.ndarray, dt: float) -> str:
         """``careful`` if P(careful) >= 0.5, else ``not_careful``."""

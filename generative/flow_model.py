@@ -26,10 +26,11 @@ Shapes: B batch, T ``max_len``. Sampling integrates dx/dtau = v(x, tau) from tau
 Classifier-free guidance (Ho and Salimans 2022): training replaces the label of a share
 of each batch by a third, "no label" embedding, so that one field is both v(x | c) and
 v(x); sampling may then use ``v_none + w (v_c - v_none)``, which with w > 1 separates the
-styles more than the conditional field alone. Without it the field's styles overlap more
-than the recorded ones (time to peak: d' 2.6 against 3.1 in the data). It is applied in
-the middle ODE steps only (``guidance_from``, ``guidance_until``; Kynkäänniemi et al.
-2024, "Applying guidance in a limited interval"), which halves its cost.
+styles more than the conditional field alone, in the ODE steps between ``guidance_from``
+and ``guidance_until`` only (Kynkäänniemi et al. 2024, "Applying guidance in a limited
+interval"). It is off by default (w = 1): it separated the styles only by distorting the
+not-careful time to peak, and the sampler's style filter (``generative.sample.StyleFilter``,
+``FlowConfig.style_filter``) does that job instead.
 """
 
 from __future__ import annotations
@@ -55,7 +56,11 @@ class FlowConfig:
     ``v_none + w (v_c - v_none)`` (w = 1: the conditional field alone; w > 1 moves a
     sample further from the other style), in the ODE steps that start at a flow time in
     [``guidance_from``, ``guidance_until``) only (guidance in a limited interval,
-    Kynkäänniemi et al. 2024); the other steps use the conditional field."""
+    Kynkäänniemi et al. 2024); the other steps use the conditional field.
+    ``style_filter``: the threshold of the sampler's ``StyleFilter`` (0: none), which
+    redraws samples that the checkpoint's carefulness classifier reads as the other style.
+    Guidance and the filter are sampling settings (``SAMPLING_SETTINGS``): the trained
+    weights do not depend on them."""
 
     max_len: int = 60
     hidden: int = 512
@@ -64,9 +69,14 @@ class FlowConfig:
     time_frequencies: int = 8
     ode_steps: int = 4
     dropout: float = 0.3
-    guidance: float = 1.4
+    guidance: float = 1.0
     guidance_from: float = 0.25
     guidance_until: float = 0.75
+    style_filter: float = 0.7
+
+
+SAMPLING_SETTINGS = ("ode_steps", "guidance", "guidance_from", "guidance_until", "style_filter")
+"""``FlowConfig`` fields that only sampling reads."""
 
 
 @dataclass(frozen=True)
@@ -289,7 +299,8 @@ def draw_series(
         m = mask(length_tensor, t_max)
         c = torch.full((n,), float(carefulness))
         config = field.config
-        plain, with_guidance = guided(field, c, length_tensor, 1.0), guided(field, c, length_tensor)
+        plain = guided(field, c, length_tensor, 1.0)
+        with_guidance = plain if config.guidance == 1.0 else guided(field, c, length_tensor)
         for k in range(steps):
             inside = config.guidance_from <= k / steps < config.guidance_until
             velocity = with_guidance if inside else plain

@@ -7,7 +7,7 @@ import pytest
 
 from generative import CarefulnessClassifier, InvalidProfile
 from generative.checkpoint import load_checkpoint
-from generative.classifier import FEATURES, fit_classifier
+from generative.classifier import FEATURES, batch_features, features, fit_classifier
 from generative.dataset import load_dataset
 
 
@@ -101,3 +101,27 @@ def test_fit_learns_a_separable_toy_problem():
 def test_unusable_input_raises_invalid_profile(classifier, speed, dt, text):
     with pytest.raises(InvalidProfile, match=text):
         classifier.predict_proba(speed, dt)
+
+
+def test_batch_features_equal_the_row_by_row_features(classifier, held_out):
+    """The style filter's vectorized features and probabilities, against ``features`` on
+    each movement: recorded ones (first samples above the rest threshold, late peaks and
+    all) and synthetic edge shapes (a peak on the first or last sample, a plateau)."""
+    dt = 1 / 22
+    speeds = [m.speed for m in held_out]
+    t = np.linspace(0.0, 1.0, 15)
+    speeds += [1.0 - t + 0.01, t + 0.01, np.minimum(1.0, 4 * np.sin(np.pi * t)) + 0.001,
+               np.array([0.0, 0.2, 1.0, 0.3, 0.0])]
+    lengths = np.array([len(s) for s in speeds])
+    padded = np.zeros((len(speeds), lengths.max() + 3))
+    for row, speed in zip(padded, speeds, strict=True):
+        row[: len(speed)] = speed
+    expected = np.array([features(s, dt, dt) for s in speeds])
+    np.testing.assert_allclose(batch_features(padded, lengths, dt), expected, rtol=0, atol=1e-12)
+    by_row = np.array([classifier.predict_proba(s, dt) for s in speeds])
+    np.testing.assert_allclose(classifier.predict_proba_batch(padded, lengths, dt), by_row,
+                               rtol=0, atol=1e-12)
+    # At another rate the batch falls back to the resampling path, row by row.
+    coarse = classifier.predict_proba_batch(padded, lengths, dt / 2)
+    np.testing.assert_allclose(
+        coarse, [classifier.predict_proba(s, dt / 2) for s in speeds], rtol=0, atol=1e-12)

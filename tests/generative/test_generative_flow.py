@@ -212,3 +212,19 @@ def test_a_checkpoint_from_before_label_dropout_still_samples(tmp_path, tiny_che
     a = Sampler.load(path).sample_arrays(1.0, 5, seed=3)[0]
     b = Sampler.load(new_path).sample_arrays(1.0, 5, seed=3)[0]
     np.testing.assert_array_equal(a, b)
+
+
+def test_a_checkpoint_from_before_the_style_filter_samples_without_it(tmp_path, tiny_checkpoint):
+    old = copy.deepcopy(tiny_checkpoint)
+    del old["model_config"]["style_filter"]
+    unfiltered = copy.deepcopy(tiny_checkpoint)
+    unfiltered["model_config"]["style_filter"] = 0.0
+    assert tiny_checkpoint["model_config"]["style_filter"] == FlowConfig().style_filter > 0
+    samplers = {}
+    for name, checkpoint in {"old": old, "off": unfiltered, "on": tiny_checkpoint}.items():
+        save_checkpoint(checkpoint, tmp_path / f"{name}.pt")
+        samplers[name] = Sampler.load(tmp_path / f"{name}.pt")
+    assert samplers["old"]._style_filter is None and samplers["on"]._style_filter is not None
+    a, b, c = (samplers[k].sample_arrays(1.0, 40, seed=3)[0] for k in ("old", "off", "on"))
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)

@@ -131,20 +131,46 @@ def test_bad_carefulness(sampler, value):
         sampler.sample("careful", 1, 0, carefulness=value)
 
 
-def test_draws_that_do_not_end_at_rest_are_drawn_again(sampler):
-    # The first pass is kept where it starts and ends at rest; the rest are redrawn from
-    # the same generator, so every returned profile is at rest at both ends.
+def test_draws_not_at_rest_or_read_as_the_other_style_are_drawn_again(sampler):
+    # The first pass is kept where it starts and ends at rest and the style filter accepts
+    # it; the rest are redrawn from the same generator, so every returned profile is at
+    # rest at both ends and read as its style.
     import torch
 
     from generative.sample import REST_LIMIT, at_rest
 
-    first, first_lengths = sampler._draw(1.0, 3000, torch.Generator().manual_seed(5))
-    speed, lengths = sampler.sample_arrays(1.0, 3000, seed=5)
-    kept = at_rest(first, first_lengths)
-    assert 0 < int((~kept).sum()) < 0.05 * len(kept)
-    assert np.array_equal(speed[kept], first[kept])
-    assert np.array_equal(lengths[kept], first_lengths[kept])
-    assert not np.array_equal(speed[~kept], first[~kept])
-    assert at_rest(speed, lengths).all()
-    ends = speed[np.arange(len(speed)), lengths - 1] / speed.max(1)
-    assert ends.max() < REST_LIMIT
+    style_filter = sampler._style_filter
+    assert style_filter is not None and style_filter.threshold == 0.7
+    for carefulness in (0.0, 1.0):
+        first, first_lengths = sampler._draw(carefulness, 3000, torch.Generator().manual_seed(5))
+        speed, lengths = sampler.sample_arrays(carefulness, 3000, seed=5)
+        rest = at_rest(first, first_lengths)
+        style = style_filter.accepts(first, first_lengths, carefulness)
+        kept = rest & style
+        assert 0 < int((~rest).sum()) < 0.05 * len(kept)
+        assert 0.03 * len(kept) < int((~style).sum()) < 0.2 * len(kept)
+        assert np.array_equal(speed[kept], first[kept])
+        assert np.array_equal(lengths[kept], first_lengths[kept])
+        assert not np.array_equal(speed[~kept], first[~kept])
+        assert at_rest(speed, lengths).all()
+        assert style_filter.accepts(speed, lengths, carefulness).all()
+        careful = style_filter.classifier.predict_proba_batch(speed, lengths, sampler.dt)
+        agree = careful if carefulness == 1.0 else 1.0 - careful
+        assert agree.min() >= 0.7
+        ends = speed[np.arange(len(speed)), lengths - 1] / speed.max(1)
+        assert ends.max() < REST_LIMIT
+
+
+def test_the_style_filter_fades_out_towards_the_middle_carefulness(sampler):
+    # The threshold is 0.7 |2c - 1|: nothing is filtered at c = 0.5, so a carefulness
+    # between the styles draws from the model itself; at c = 0.75 half the threshold.
+    import torch
+
+    from generative.sample import at_rest, redraw_until_accepted
+
+    middle = sampler.sample_arrays(0.5, 500, seed=8)
+    unfiltered = redraw_until_accepted(sampler._draw, 0.5, 500, torch.Generator().manual_seed(8))
+    np.testing.assert_array_equal(middle[0], unfiltered[0])
+    speed, lengths = sampler.sample_arrays(0.75, 500, seed=8)
+    careful = sampler._style_filter.classifier.predict_proba_batch(speed, lengths, sampler.dt)
+    assert careful.min() >= 0.35 and at_rest(speed, lengths).all()
