@@ -29,31 +29,20 @@ from pathlib import Path
 from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint, save_checkpoint
 from generative.dataset import load_dataset
 from generative.evaluate import evaluate, markdown_table, split_ids_from_info
-from generative.flow_model import SAMPLING_SETTINGS as FLOW_SAMPLING
-from generative.recipes import configs, train_family
+from generative.recipes import SAMPLING_SETTINGS, configs, train_family, with_default_sampling
 from generative.sample import Sampler
-
-SAMPLING_SETTINGS = {"flow": FLOW_SAMPLING}
-"""Per family, the model-config fields that only sampling reads."""
 
 
 def _is_default_recipe(checkpoint: dict, family: str) -> bool:
     """Whether ``checkpoint`` was trained with the family's default recipe; the sampling
-    settings (``SAMPLING_SETTINGS``) do not count, they are applied by ``_with_defaults``."""
+    settings (``SAMPLING_SETTINGS``) do not count, the defaults are applied to every run."""
     model, training = configs(family, seed=checkpoint["train_config"]["seed"])
     stored = {**checkpoint["model_config"], **checkpoint["train_config"]}
     wanted = {**asdict(model), **asdict(training)}
-    for key in ("max_len", *SAMPLING_SETTINGS.get(family, ())):
+    for key in ("max_len", *SAMPLING_SETTINGS[family]):
         wanted.pop(key, None)
         stored.pop(key, None)
     return {k: (tuple(v) if isinstance(v, list) else v) for k, v in stored.items()} == wanted
-
-
-def _with_defaults(checkpoint: dict, family: str) -> dict:
-    """``checkpoint`` with the family's default sampling settings."""
-    model, _ = configs(family)
-    settings = {key: getattr(model, key) for key in SAMPLING_SETTINGS.get(family, ())}
-    return {**checkpoint, "model_config": {**checkpoint["model_config"], **settings}}
 
 
 def main() -> int:
@@ -92,7 +81,7 @@ def main() -> int:
         if ids is not None and this != ids:
             raise SystemExit(f"{name} was trained on another split than the first run")
         ids = this
-        generators[name] = Sampler(_with_defaults(checkpoint, args.model), path)
+        generators[name] = Sampler(with_default_sampling(checkpoint, args.model), path)
     start = time.perf_counter()
     report = evaluate(
         generators,

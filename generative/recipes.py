@@ -4,7 +4,8 @@
 ``cgan`` (the paper's LSTM autoencoder + conditional GAN). ``train_family`` takes the
 family's default configs, overridden by keyword (a field of either its model or its
 training config), so the CLI, the benchmarks and the seed-robustness runs train the same
-way.
+way. ``SAMPLING_SETTINGS`` names the model-config fields that only sampling reads, and
+``with_default_sampling`` gives a trained checkpoint the family's current ones.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 from dataclasses import fields, replace
 
 from generative.dataset import Dataset
+from generative.flow_model import SAMPLING_SETTINGS as FLOW_SAMPLING
 from generative.flow_model import FlowConfig
 from generative.flow_train import FlowTrainConfig, train_flow
 from generative.model import ModelConfig
@@ -19,6 +21,9 @@ from generative.train import TrainConfig, train
 
 FAMILIES = ("flow", "cgan")
 _CONFIGS = {"flow": (FlowConfig, FlowTrainConfig), "cgan": (ModelConfig, TrainConfig)}
+SAMPLING_SETTINGS = {"flow": FLOW_SAMPLING, "cgan": ()}
+"""Per family, the model-config fields that only sampling reads: changing them does not
+change the trained weights."""
 
 
 def configs(family: str, **overrides) -> tuple[object, object]:
@@ -44,3 +49,10 @@ def train_family(family: str, dataset: Dataset, progress: bool = True, **overrid
     model, training = configs(family, **overrides)
     trainer = train_flow if family == "flow" else train
     return trainer(dataset, model, training, progress=progress)
+
+
+def with_default_sampling(checkpoint: dict, family: str) -> dict:
+    """``checkpoint`` (not modified) with the family's default sampling settings."""
+    model, _ = configs(family)
+    settings = {key: getattr(model, key) for key in SAMPLING_SETTINGS[family]}
+    return {**checkpoint, "model_config": {**checkpoint["model_config"], **settings}}
