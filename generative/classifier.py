@@ -8,9 +8,9 @@ and timing only (``FEATURES``). The profile is first resampled to the dataset's 
 timing is taken between the interpolated crossings of 5 % of the peak, the threshold
 the dataset was segmented at, so that rest around it does not count.
 
-The model is a logistic regression on standardized features, fitted with Newton's
-method and a small ridge penalty; its parameters are plain lists stored in the GAN
-checkpoint under ``"classifier"``. Scoring is numpy only (tens of microseconds).
+The model is a logistic regression on standardized features with a small ridge penalty,
+fitted by scikit-learn; its parameters are plain lists stored in each checkpoint under
+``"classifier"``. Scoring is numpy only (tens of microseconds).
 """
 
 from __future__ import annotations
@@ -135,22 +135,17 @@ def _sigmoid(x: np.ndarray) -> np.ndarray:
     return 0.5 * (1.0 + np.tanh(0.5 * x))
 
 
-def fit_logistic(x: np.ndarray, y: np.ndarray, ridge: float = 1e-2, steps: int = 50):
-    """Logistic regression by Newton's method on already standardized x (N, F), y (N,) in
-    {0, 1}; ``ridge`` penalizes the weights (not the bias). Returns (weights (F,), bias)."""
-    n, f = x.shape
-    design = np.hstack([x, np.ones((n, 1))])  # (N, F + 1)
-    beta = np.zeros(f + 1)
-    penalty = np.diag([ridge * n] * f + [0.0])
-    for _ in range(steps):
-        p = _sigmoid(design @ beta)
-        gradient = design.T @ (p - y) + penalty @ beta
-        hessian = (design * (p * (1 - p))[:, None]).T @ design + penalty
-        step = np.linalg.solve(hessian, gradient)
-        beta -= step
-        if np.max(np.abs(step)) < 1e-10:
-            break
-    return beta[:-1], float(beta[-1])
+def fit_logistic(x: np.ndarray, y: np.ndarray, ridge: float = 1e-2):
+    """Logistic regression (scikit-learn, Newton-Cholesky) on already standardized x (N, F),
+    y (N,) in {0, 1}: the log-loss summed over the samples plus ``ridge * N / 2`` times the
+    squared weights (the bias is not penalized; scikit-learn's C is 1 / (ridge N)).
+    Returns (weights (F,), bias)."""
+    from sklearn.linear_model import LogisticRegression
+
+    model = LogisticRegression(C=1.0 / (ridge * len(y)), solver="newton-cholesky", tol=1e-12,
+                               max_iter=100)
+    model.fit(x, y)
+    return model.coef_[0].astype(np.float64), float(model.intercept_[0])
 
 
 def fit_classifier(speeds: list[np.ndarray], styles: list[str], dt: float) -> dict:

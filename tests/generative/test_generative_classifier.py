@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from generative import CarefulnessClassifier, InvalidProfile
-from generative.checkpoint import load_checkpoint
+from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint
 from generative.classifier import FEATURES, batch_features, features, fit_classifier
 from generative.dataset import load_dataset
 
@@ -87,6 +87,23 @@ def test_fit_learns_a_separable_toy_problem():
     model = CarefulnessClassifier(params)
     assert model.predict(t * (1 - t) ** 3.2, 0.05) == "careful"
     assert model.predict(t**2.1 * (1 - t) ** 2, 0.05) == "not_careful"
+
+
+@pytest.mark.parametrize("family", ["flow", "cgan"])
+def test_a_refit_reproduces_the_classifier_stored_in_each_shipped_checkpoint(family):
+    """The shipped classifiers were fitted by an earlier hand-written Newton solver of the
+    same penalized objective; scikit-learn's fit on the same training movements must land
+    on the same optimum, so the checkpoints keep their meaning."""
+    checkpoint = load_checkpoint(SHIPPED_CHECKPOINTS[family])
+    dataset = load_dataset()
+    train = dataset.subset(list(checkpoint["dataset"]["train_ids"]))
+    refit = fit_classifier([m.resampled(dataset.dt) for m in train], [m.style for m in train],
+                           dataset.dt)
+    stored = checkpoint["classifier"]
+    for key in ("mean", "scale", "weights"):
+        np.testing.assert_allclose(refit[key], stored[key], rtol=0, atol=1e-8)
+    assert refit["bias"] == pytest.approx(stored["bias"], abs=1e-8)
+    assert refit["train_accuracy"] == stored["train_accuracy"]
 
 
 @pytest.mark.parametrize(
