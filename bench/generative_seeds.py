@@ -29,6 +29,7 @@ from pathlib import Path
 from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint, save_checkpoint
 from generative.dataset import load_dataset
 from generative.evaluate import evaluate, markdown_table, split_ids_from_info
+from generative.flow_train import recalibrate
 from generative.recipes import SAMPLING_SETTINGS, configs, train_family, with_default_sampling
 from generative.sample import Sampler
 
@@ -81,7 +82,12 @@ def main() -> int:
         if ids is not None and this != ids:
             raise SystemExit(f"{name} was trained on another split than the first run")
         ids = this
-        generators[name] = Sampler(with_default_sampling(checkpoint, args.model), path)
+        checkpoint = with_default_sampling(checkpoint, args.model)
+        if args.model == "flow":
+            # The peak calibration is fitted on the field's draws with the sampling settings
+            # it is used with: refitted here for the current ones (and for runs from before).
+            checkpoint = recalibrate(checkpoint, dataset)
+        generators[name] = Sampler(checkpoint, path)
     start = time.perf_counter()
     report = evaluate(
         generators,

@@ -2,9 +2,10 @@
 
 Two model families have checkpoints: the paper's LSTM autoencoder + conditional GAN
 (``"gesto-cgan/1"``, laid out below) and the flow-matching model (``"gesto-flow/1"``, see
-``generative.flow_train``: the same keys, with ``length_model`` added and the state of one
-velocity field). A checkpoint is a ``torch.save``d dict of plain Python values and
-tensors, readable with ``weights_only=True`` (no pickled code):
+``generative.flow_train``: the same keys, with ``length_model`` added, ``amplitude`` (the
+peak calibration, ``generative.amplitude``; optional, absent in checkpoints from before it)
+and the state of one velocity field). A checkpoint is a ``torch.save``d dict of plain Python
+values and tensors, readable with ``weights_only=True`` (no pickled code):
 
 * ``format``: ``"gesto-cgan/1"``;
 * ``model_config``, ``train_config``: the dataclasses as dicts (nanoGPT style: the file

@@ -206,3 +206,39 @@ def judges(report: dict, path: Path) -> Path:
     ax.set_title(f"discriminative score on the {report['protocol']['split']} split")
     ax.legend()
     return _save(fig, path)
+
+
+def peak_law(
+    real: dict[str, tuple[np.ndarray, np.ndarray]],
+    draws: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]],
+    path: Path,
+    bins: int = 6,
+) -> Path:
+    """Peak speed [m/s] against duration [s] per style: the real movements as dots, and for
+    them and each set of ``draws`` (name -> style -> (durations, peaks)) the mean and the
+    standard deviation of the peak in ``bins`` duration bins of equal real counts: what the
+    peak calibration (``generative.amplitude``) corrects."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    palette = ("#d95f02", "#1b9e77", "#7570b3")
+    for ax, style in zip(axes, STYLES, strict=True):
+        durations, peaks = real[style]
+        ax.scatter(durations, peaks, s=6, color=COLORS["real"], alpha=0.35, lw=0)
+        edges = np.quantile(durations, np.linspace(0.0, 1.0, bins + 1))
+        centres = 0.5 * (edges[:-1] + edges[1:])
+        series = {"real": (durations, peaks), **{k: v[style] for k, v in draws.items()}}
+        for i, (name, (d, p)) in enumerate(series.items()):
+            index = np.clip(np.searchsorted(edges, d, side="right") - 1, 0, bins - 1)
+            mean = np.array([p[index == b].mean() if np.any(index == b) else np.nan
+                             for b in range(bins)])
+            std = np.array([p[index == b].std() if np.any(index == b) else np.nan
+                            for b in range(bins)])
+            color = COLORS["real"] if name == "real" else palette[(i - 1) % len(palette)]
+            ax.errorbar(centres + 0.004 * i, mean, yerr=std, color=color, lw=1.5, capsize=3,
+                        label=f"{name}: mean ± std per bin")
+        ax.set_title(LABELS[style])
+        ax.set_xlabel("duration [s]")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("peak speed [m/s]")
+    axes[0].legend(fontsize=8)
+    return _save(fig, Path(path))

@@ -59,8 +59,10 @@ class FlowConfig:
     Kynkäänniemi et al. 2024); the other steps use the conditional field.
     ``style_filter``: the threshold of the sampler's ``StyleFilter`` (0: none), which
     redraws samples that the checkpoint's carefulness classifier reads as the other style.
-    Guidance and the filter are sampling settings (``SAMPLING_SETTINGS``): the trained
-    weights do not depend on them."""
+    ``amplitude_calibration``: whether the sampler scales each draw's peak speed to the
+    data's law of the peak given the duration (``generative.amplitude``; the checkpoint's
+    ``"amplitude"``). Guidance, the filter and the calibration are sampling settings
+    (``SAMPLING_SETTINGS``): the trained weights do not depend on them."""
 
     max_len: int = 60
     hidden: int = 512
@@ -73,9 +75,13 @@ class FlowConfig:
     guidance_from: float = 0.25
     guidance_until: float = 0.75
     style_filter: float = 0.7
+    amplitude_calibration: bool = True
 
 
-SAMPLING_SETTINGS = ("ode_steps", "guidance", "guidance_from", "guidance_until", "style_filter")
+SAMPLING_SETTINGS = (
+    "ode_steps", "guidance", "guidance_from", "guidance_until", "style_filter",
+    "amplitude_calibration",
+)
 """``FlowConfig`` fields that only sampling reads."""
 
 

@@ -13,8 +13,10 @@ random draw comes from a generator seeded by ``FlowTrainConfig.seed``; one torch
 makes a run bit for bit repeatable on one machine.
 
 The checkpoint (format ``gesto-flow/1``) stores the configs, the normalization, the length
-model, the dataset's hash and split, the losses, the carefulness classifier and the
-weights, and is written atomically by ``generative.checkpoint.save_checkpoint``.
+model, the dataset's hash and split, the losses, the carefulness classifier, the peak
+calibration (``generative.amplitude``, fitted on the training movements and the finished
+field's own draws) and the weights, and is written atomically by
+``generative.checkpoint.save_checkpoint``.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from generative.amplitude import MIN_MOVEMENTS, fit_calibration
 from generative.classifier import fit_classifier
 from generative.dataset import Dataset
 from generative.errors import InvalidDataset
@@ -206,7 +209,7 @@ def _train(
     durations: dict[str, list[float]] = {style: [] for style in STYLES}
     for speed, style in zip(speeds, styles, strict=True):
         durations[style].append((len(speed) - 1) * dataset.dt)
-    return {
+    checkpoint = {
         "format": FLOW_FORMAT,
         "model_config": asdict(config),
         "train_config": asdict(train_config),
@@ -221,3 +224,41 @@ def _train(
         "versions": {"torch": str(torch.__version__), "python": platform.python_version()},
         "state": {"field": average.state_dict()},
     }
+    amplitude = fit_amplitude(checkpoint, speeds, styles)
+    if amplitude is not None:
+        checkpoint["amplitude"] = amplitude
+    return checkpoint
+
+
+def fit_amplitude(checkpoint: dict, speeds: list[np.ndarray], styles: list[str]) -> dict | None:
+    """The ``"amplitude"`` entry of a flow checkpoint (``generative.amplitude``): the peak
+    models of the training movements ``speeds`` (with their ``styles``) and of the
+    checkpoint's sampler with its own sampling settings and no calibration; None when a
+    style has fewer than ``MIN_MOVEMENTS`` of them."""
+    from generative.sample import Sampler  # the sampler reads checkpoints this module writes
+
+    if min(sum(style == s for style in styles) for s in STYLES) < MIN_MOVEMENTS:
+        return None
+    uncalibrated = {key: value for key, value in checkpoint.items() if key != "amplitude"}
+    sampler = Sampler(uncalibrated)
+    dt = checkpoint["normalization"]["dt"]
+    return fit_calibration(sampler.sample_arrays, speeds, styles, dt).to_dict()
+
+
+def recalibrate(checkpoint: dict, dataset: Dataset) -> dict:
+    """``checkpoint`` (not modified) with its ``"amplitude"`` entry refitted on
+    ``dataset``'s training movements of the checkpoint's split, for its current sampling
+    settings: after ``recipes.with_default_sampling`` or for a checkpoint from before the
+    calibration (and without one when a style has fewer than ``MIN_MOVEMENTS``)."""
+    if checkpoint["dataset"]["sha256"] != dataset.sha256:
+        raise InvalidDataset(
+            f"{dataset.path} is not the dataset the checkpoint was trained on (SHA-256 "
+            f"{dataset.sha256[:12]}..., the checkpoint's {checkpoint['dataset']['sha256'][:12]}...)"
+        )
+    train_set = dataset.subset(checkpoint["dataset"]["train_ids"])
+    speeds = [m.resampled(dataset.dt) for m in train_set]
+    styles = [m.style for m in train_set]
+    amplitude = fit_amplitude(checkpoint, speeds, styles)
+    if amplitude is None:
+        return {key: value for key, value in checkpoint.items() if key != "amplitude"}
+    return {**checkpoint, "amplitude": amplitude}

@@ -6,7 +6,9 @@ from a local ``torch.Generator`` seeded with ``seed`` (never the global RNG) and
 networks without gradients. The GAN's series end at their slowest sample among the last
 few before the decoded *active* indicator falls below one half; the flow model's length
 comes from its length model. For both, draws that do not start and end at rest are drawn
-again, and for the flow model also those its ``StyleFilter`` reads as the other style. The
+again, and for the flow model also those its ``StyleFilter`` reads as the other style;
+the flow model's accepted draws are then scaled to the data's law of the peak speed given
+the duration (``generative.amplitude``), when the checkpoint has that calibration. The
 modules are put in eval mode once, at load, and never changed afterwards, so
 concurrent calls from several threads are safe.
 """
@@ -22,6 +24,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from generative.amplitude import AmplitudeCalibration
 from generative.checkpoint import (
     DEFAULT_CHECKPOINT,
     Normalization,
@@ -31,7 +34,7 @@ from generative.checkpoint import (
 )
 from generative.classifier import CarefulnessClassifier
 from generative.dataset import MIN_SAMPLES
-from generative.errors import InvalidSampleCount, InvalidSeed
+from generative.errors import InvalidCheckpoint, InvalidSampleCount, InvalidSeed
 from generative.flow_model import FLOW_FORMAT, FlowNormalization, LengthModel, draw_series
 from generative.model import Networks, draw_noise
 from generative.profile import STYLES, SpeedProfile, check_carefulness, check_style
@@ -210,6 +213,20 @@ def _family_draw(checkpoint: dict, path: str | Path) -> tuple[str, Draw, StyleFi
     return "cgan", partial(_draw, nets, Normalization(**checkpoint["normalization"])), None
 
 
+def amplitude_calibration(checkpoint: dict) -> AmplitudeCalibration | None:
+    """A flow checkpoint's peak calibration when it has one and its sampling settings use it
+    (checkpoints from before it have none and are sampled as they were)."""
+    if checkpoint["format"] != FLOW_FORMAT or "amplitude" not in checkpoint:
+        return None
+    if not checkpoint["model_config"].get("amplitude_calibration", True):
+        return None
+    try:
+        return AmplitudeCalibration.from_dict(checkpoint["amplitude"])
+    except (KeyError, TypeError, ValueError) as error:
+        raise InvalidCheckpoint(f"the checkpoint's amplitude calibration is unusable: {error}") \
+            from None
+
+
 class Sampler:
     """Draws speed profiles from the model of one checkpoint (flow-matching or GAN).
 
@@ -222,6 +239,7 @@ class Sampler:
 
     def __init__(self, checkpoint: dict, path: str | Path = "checkpoint") -> None:
         self.family, self._draw, self._style_filter = _family_draw(checkpoint, path)
+        self._amplitude = amplitude_calibration(checkpoint)
         self.dt = float(checkpoint["normalization"]["dt"])
         self.checkpoint_path = str(path)
         self.info = {key: value for key, value in checkpoint.items() if key != "state"}
@@ -242,7 +260,12 @@ class Sampler:
         carefulness = check_carefulness(carefulness)
         n, seed = check_count(n), check_seed(seed)
         generator = torch.Generator().manual_seed(seed)
-        return redraw_until_accepted(self._draw, carefulness, n, generator, self._style_filter)
+        speed, lengths = redraw_until_accepted(
+            self._draw, carefulness, n, generator, self._style_filter
+        )
+        if self._amplitude is not None:
+            speed = self._amplitude.apply(speed, lengths, self.dt, carefulness)
+        return speed, lengths
 
     def sample(
         self, style: str | None, n: int, seed: int, carefulness: float | None = None

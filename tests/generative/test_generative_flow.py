@@ -67,6 +67,12 @@ def test_checkpoint_stores_the_three_way_split_and_the_length_model(tiny_checkpo
     assert ck["model_config"]["max_len"] == longest + TINY_TRAINING.pad_margin
 
 
+def test_a_training_set_too_small_for_the_peak_calibration_gets_none(tiny_checkpoint):
+    # 18 training movements per style, under generative.amplitude.MIN_MOVEMENTS (30).
+    assert "amplitude" not in tiny_checkpoint
+    assert Sampler(tiny_checkpoint)._amplitude is None
+
+
 def test_training_is_seeded(tiny_dataset):
     config = FlowTrainConfig(steps=20, batch_size=16, validate_every=10, seed=5)
     a, b = (train_flow(tiny_dataset, TINY_MODEL, config, progress=False) for _ in range(2))

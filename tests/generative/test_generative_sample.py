@@ -134,7 +134,8 @@ def test_bad_carefulness(sampler, value):
 def test_draws_not_at_rest_or_read_as_the_other_style_are_drawn_again(sampler):
     # The first pass is kept where it starts and ends at rest and the style filter accepts
     # it; the rest are redrawn from the same generator, so every returned profile is at
-    # rest at both ends and read as its style.
+    # rest at both ends and read as its style; then every draw is scaled by the peak
+    # calibration (tests/generative/test_generative_amplitude.py), which neither check reads.
     import torch
 
     from generative.sample import REST_LIMIT, at_rest
@@ -149,9 +150,10 @@ def test_draws_not_at_rest_or_read_as_the_other_style_are_drawn_again(sampler):
         kept = rest & style
         assert 0 < int((~rest).sum()) < 0.05 * len(kept)
         assert 0.03 * len(kept) < int((~style).sum()) < 0.2 * len(kept)
-        assert np.array_equal(speed[kept], first[kept])
+        calibrated = sampler._amplitude.apply(first, first_lengths, sampler.dt, carefulness)
+        assert np.array_equal(speed[kept], calibrated[kept])
         assert np.array_equal(lengths[kept], first_lengths[kept])
-        assert not np.array_equal(speed[~kept], first[~kept])
+        assert not np.array_equal(speed[~kept], calibrated[~kept])
         assert at_rest(speed, lengths).all()
         assert style_filter.accepts(speed, lengths, carefulness).all()
         careful = style_filter.classifier.predict_proba_batch(speed, lengths, sampler.dt)
@@ -170,7 +172,8 @@ def test_the_style_filter_fades_out_towards_the_middle_carefulness(sampler):
 
     middle = sampler.sample_arrays(0.5, 500, seed=8)
     unfiltered = redraw_until_accepted(sampler._draw, 0.5, 500, torch.Generator().manual_seed(8))
-    np.testing.assert_array_equal(middle[0], unfiltered[0])
+    calibrated = sampler._amplitude.apply(*unfiltered, sampler.dt, 0.5)
+    np.testing.assert_array_equal(middle[0], calibrated)
     speed, lengths = sampler.sample_arrays(0.75, 500, seed=8)
     careful = sampler._style_filter.classifier.predict_proba_batch(speed, lengths, sampler.dt)
     assert careful.min() >= 0.35 and at_rest(speed, lengths).all()
