@@ -87,7 +87,7 @@ def sample_trajectory(path: JointPath, duration: float, position, velocity, acce
     rate = check_control_rate(control_rate)
     time, s, sd, q, velocities, accelerations = sample_joints(
         path, duration, position, velocity, acceleration, rate)
-    hands = np.array([path.robot.pose(x)[:3, 3] for x in q])
+    hands = path.robot.hand_positions(q)
     return JointTrajectory(
         joint_names=tuple(path.joint_names),
         time=frozen(time),

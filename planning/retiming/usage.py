@@ -129,12 +129,17 @@ def bindings(usage: LimitUsage, node_time: np.ndarray, joint_names) -> tuple[Bin
     found = []
     for quantity, at_limit in (("velocity", usage.velocity >= BINDING), ("acceleration",
                                                                           acc_nodes)):
-        for j, name in enumerate(joint_names):
-            column = at_limit[:, j].astype(np.int8)
-            edges = np.diff(np.concatenate([[0], column, [0]]))
-            for start, stop in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1),
-                                   strict=True):
-                found.append(Binding(joint=name, quantity=quantity,
-                                     start=float(node_time[start]),
-                                     end=float(node_time[stop - 1])))
+        # Every joint at once: +1 where a span starts, -1 one past where it ends. Scanned
+        # joint by joint (the transpose), starts and ends come in the same order, so they pair.
+        padded = np.zeros((at_limit.shape[1], n_nodes + 2), dtype=np.int8)
+        padded[:, 1:-1] = at_limit.T
+        edges = np.diff(padded, axis=1)
+        joints, starts = np.nonzero(edges == 1)
+        _, stops = np.nonzero(edges == -1)
+        found.extend(
+            Binding(joint=joint_names[j], quantity=quantity, start=float(node_time[start]),
+                    end=float(node_time[stop - 1]))
+            for j, start, stop in zip(joints.tolist(), starts.tolist(), stops.tolist(),
+                                      strict=True)
+        )
     return tuple(sorted(found, key=lambda x: (x.start, x.joint, x.quantity)))

@@ -327,3 +327,41 @@ def test_no_mode_depends_on_the_control_rate(baxter_frontal, mode):
         assert result.trajectory.path_velocity[[0, -1]].tolist() == [0.0, 0.0]
     for result in plans[1:]:  # 10 Hz is too coarse for the finite-difference comparison
         assert_within_limits(result.trajectory, case.robot)
+
+
+def _bindings_joint_by_joint(usage, node_time, joint_names):
+    """The spans as the first implementation found them, one joint and quantity at a time:
+    the reference for the vectorized ``bindings``."""
+    from planning.retiming.usage import BINDING, Binding
+
+    acc_nodes = np.zeros((node_time.size, usage.acceleration.shape[2]), dtype=bool)
+    hot = usage.acceleration >= BINDING
+    acc_nodes[:-1] |= hot[:, 0]
+    acc_nodes[1:] |= hot[:, 1]
+    found = []
+    for quantity, at_limit in (("velocity", usage.velocity >= BINDING),
+                               ("acceleration", acc_nodes)):
+        for j, name in enumerate(joint_names):
+            edges = np.diff(np.concatenate([[0], at_limit[:, j].astype(np.int8), [0]]))
+            for start, stop in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1),
+                                   strict=True):
+                found.append(Binding(name, quantity, float(node_time[start]),
+                                     float(node_time[stop - 1])))
+    return tuple(sorted(found, key=lambda x: (x.start, x.joint, x.quantity)))
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_vectorized_bindings_equal_the_joint_by_joint_ones(seed):
+    from planning.retiming.usage import BINDING, LimitUsage, bindings
+
+    rng = np.random.default_rng(seed)
+    nodes, joints = int(rng.integers(2, 40)), int(rng.integers(1, 8))
+    # Runs of usage at and under the limit, and the first and last nodes at it sometimes.
+    velocity = np.where(rng.random((nodes, joints)) < 0.3, BINDING, 0.5)
+    acceleration = np.where(rng.random((nodes - 1, 2, joints)) < 0.2, 1.0, 0.2)
+    usage = LimitUsage(velocity=velocity, acceleration=acceleration)
+    node_time = np.cumsum(rng.random(nodes))
+    names = [f"j{i}" for i in range(joints)]
+    expected = _bindings_joint_by_joint(usage, node_time, names)
+    assert bindings(usage, node_time, names) == expected
+    assert seed > 0 or expected  # the generator does make spans

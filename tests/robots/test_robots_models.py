@@ -85,6 +85,18 @@ def test_mujoco_model_has_gravity_actuators_and_is_cached(name):
 
 
 @pytest.mark.parametrize("name", NAMES)
+def test_hand_positions_equal_the_poses_row_by_row(name):
+    robot = robots.get_robot(name)
+    rng = np.random.default_rng(4)
+    lower, upper = robot.limits.position_lower, robot.limits.position_upper
+    q = lower + (upper - lower) * rng.random((25, robot.dof))
+    q.setflags(write=False)  # trajectories are frozen
+    expected = np.array([robot.pose(row)[:3, 3] for row in q])
+    np.testing.assert_array_equal(robot.hand_positions(q), expected)
+    assert robot.hand_positions(q[:0]).shape == (0, 3)
+
+
+@pytest.mark.parametrize("name", NAMES)
 def test_jacobian_matches_finite_differences_of_fk(name):
     robot = robots.get_robot(name)
     rng = np.random.default_rng(1)
