@@ -213,7 +213,8 @@ def _family_draw(checkpoint: dict, path: str | Path) -> tuple[str, Draw, StyleFi
     return "cgan", partial(_draw, nets, Normalization(**checkpoint["normalization"])), None
 
 
-def amplitude_calibration(checkpoint: dict) -> AmplitudeCalibration | None:
+def amplitude_calibration(checkpoint: dict, path: str | Path = "checkpoint"
+                          ) -> AmplitudeCalibration | None:
     """A flow checkpoint's peak calibration when it has one and its sampling settings use it
     (checkpoints from before it have none and are sampled as they were)."""
     if checkpoint["format"] != FLOW_FORMAT or "amplitude" not in checkpoint:
@@ -223,8 +224,9 @@ def amplitude_calibration(checkpoint: dict) -> AmplitudeCalibration | None:
     try:
         return AmplitudeCalibration.from_dict(checkpoint["amplitude"])
     except (KeyError, TypeError, ValueError) as error:
-        raise InvalidCheckpoint(f"the checkpoint's amplitude calibration is unusable: {error}") \
-            from None
+        raise InvalidCheckpoint(
+            f"checkpoint {str(path)!r} has an unusable amplitude calibration: {error}"
+        ) from None
 
 
 class Sampler:
@@ -239,7 +241,7 @@ class Sampler:
 
     def __init__(self, checkpoint: dict, path: str | Path = "checkpoint") -> None:
         self.family, self._draw, self._style_filter = _family_draw(checkpoint, path)
-        self._amplitude = amplitude_calibration(checkpoint)
+        self._amplitude = amplitude_calibration(checkpoint, path)
         self.dt = float(checkpoint["normalization"]["dt"])
         self.checkpoint_path = str(path)
         self.info = {key: value for key, value in checkpoint.items() if key != "state"}

@@ -143,7 +143,7 @@ def test_a_broken_calibration_is_an_invalid_checkpoint(tmp_path, shipped):
     broken = copy.deepcopy(shipped)
     broken["amplitude"] = {"real": [{"intercept": 0.0}], "sampled": []}
     save_checkpoint(broken, tmp_path / "broken.pt")
-    with pytest.raises(InvalidCheckpoint, match="amplitude calibration"):
+    with pytest.raises(InvalidCheckpoint, match=r"broken\.pt.*unusable amplitude calibration"):
         Sampler.load(tmp_path / "broken.pt")
 
 
