@@ -59,9 +59,13 @@ class PeakModel:
     @classmethod
     def fit(cls, durations: np.ndarray, peaks: np.ndarray) -> PeakModel:
         """Maximum-likelihood fit (BFGS from the least-squares line and its residual std)."""
-        u, y = np.log(np.asarray(durations, float)), np.log(np.asarray(peaks, float))
-        if len(u) < 10 or not (np.all(np.isfinite(u)) and np.all(np.isfinite(y))):
-            raise ValueError(f"a peak model needs at least 10 finite movements, got {len(u)}")
+        durations, peaks = np.asarray(durations, float), np.asarray(peaks, float)
+        usable = np.isfinite(durations) & np.isfinite(peaks) & (durations > 0) & (peaks > 0)
+        if len(durations) < 10 or not usable.all():
+            raise ValueError(f"a peak model needs at least 10 movements with finite, positive "
+                             f"durations and peaks, got {len(durations)} "
+                             f"({int((~usable).sum())} unusable)")
+        u, y = np.log(durations), np.log(peaks)
         design = np.column_stack([np.ones_like(u), u])
         line = np.linalg.lstsq(design, y, rcond=None)[0]
         start = np.array([line[0], line[1], np.log(np.std(y - design @ line)), 0.0])
