@@ -18,6 +18,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 from scipy.linalg.lapack import dposv as _lapack_posv
 from toppra import SplineInterpolator
 from toppra.interpolator import AbstractGeometricPath
@@ -107,8 +108,14 @@ def _solve_pose(robot, target_position, target_rotation, q0, rest, lower, upper,
         tol_orientation = math.inf
     goal = (*np.asarray(target_position, dtype=float).tolist(),
             *np.asarray(target_rotation, dtype=float).ravel().tolist())
+    # ``robot.pose_and_jacobian`` inlined: the same two Pinocchio calls, without two Python
+    # calls and a thread-local lookup per iteration.
+    model, data, frame = robot.model, robot._data, robot.frame_id
+    frame_jacobian, update = pin.computeFrameJacobian, pin.updateFramePlacement
+    aligned = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     for iteration in range(max_iterations):
-        pose, jac = robot.pose_and_jacobian(q)
+        jac = frame_jacobian(model, data, q, frame, aligned)
+        pose = update(model, data, frame).homogeneous
         position2, orientation2, error = _pose_errors(pose, goal)
         evaluated = True
         if position2 < tol_position and orientation2 < tol_orientation:
@@ -393,12 +400,16 @@ class _March:
             steep = np.abs(np.diff(solutions, axis=0)).max(axis=1) > MAX_JOINT_STEP
             bad = []
             rotation = self.rotation.ravel().tolist()
+            # ``robot.pose`` inlined, as in ``_solve_pose``.
+            model, data, frame = robot.model, robot._data, robot.frame_id
+            forward, update = pin.forwardKinematics, pin.updateFramePlacement
             for i, q in enumerate(spline(middle)):
                 if steep[i]:
                     bad.append(i)
                     continue
+                forward(model, data, q)
                 position2, orientation2, _ = _pose_errors(
-                    robot.pose(q), (*targets[i].tolist(), *rotation))
+                    update(model, data, frame).homogeneous, (*targets[i].tolist(), *rotation))
                 if position2 > MIDPOINT_POSITION2 or (self.hold
                                                       and orientation2 > MIDPOINT_ORIENTATION2):
                     bad.append(i)
