@@ -1,11 +1,11 @@
 """Peak-speed calibration of the flow model: the peak given the duration, per style.
 
-The flow field draws a whole series, amplitude included. Diagnosed on its *training*
-movements (every training seed alike), its not-careful samples tie the peak speed too
-tightly to the duration (correlation -0.33 to -0.36 against the data's -0.28: short
+The flow field draws a whole series, amplitude included. Diagnosed against its training
+and validation movements (three training seeds alike), its not-careful samples tie the peak
+speed too tightly to the duration (correlation -0.33 to -0.36 against the data's -0.28: short
 movements a little too fast, long ones too slow) and spread the long ones' peaks 15 %
-wider than people do (0.155 against 0.135 m/s in the slowest third), which puts the
-not-careful peak-speed spread 6 to 12 % over the data's.
+wider than people do (0.155 against 0.135 m/s in the slowest third), which put the
+not-careful peak-speed spread 6 to 11 % over the data's on five seeds.
 
 The fix is a conditional quantile map of the amplitude. Per style, the log peak speed is
 modelled as a Gaussian whose mean and log standard deviation are linear in the log
