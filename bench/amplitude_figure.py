@@ -13,9 +13,8 @@ import argparse
 import copy
 from pathlib import Path
 
-import numpy as np
-
 from generative import figures
+from generative.amplitude import durations_and_peaks
 from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint
 from generative.dataset import load_dataset
 from generative.profile import STYLES
@@ -33,8 +32,7 @@ def main() -> None:
     real = {}
     for style in STYLES:
         own = [m.resampled(dataset.dt) for m in train if m.style == style]
-        real[style] = (np.array([(len(s) - 1) * dataset.dt for s in own]),
-                       np.array([s.max() for s in own]))
+        real[style] = durations_and_peaks(own, dataset.dt)
     off = copy.deepcopy(checkpoint)
     off["model_config"]["amplitude_calibration"] = False
     draws = {}

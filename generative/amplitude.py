@@ -132,6 +132,12 @@ class AmplitudeCalibration:
         return cls(real, sampled)  # type: ignore[arg-type]
 
 
+def durations_and_peaks(series: Sequence[np.ndarray], dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Duration [s] and peak speed [m/s] of each speed series sampled every ``dt`` [s]."""
+    return (np.array([(len(s) - 1) * dt for s in series], dtype=float),
+            np.array([np.max(s) for s in series], dtype=float))
+
+
 SampleArrays = Callable[[float, int, int], tuple[np.ndarray, np.ndarray]]
 """(carefulness, n, seed) -> padded speed (n, T) [m/s] and lengths (n,)."""
 
@@ -149,9 +155,8 @@ def fit_calibration(
     ``sample_arrays`` (the sampler without calibration) at c = 0 and 1."""
     real, sampled = [], []
     for c, style in enumerate(STYLES):
-        own = [np.asarray(s) for s, st in zip(speeds, styles, strict=True) if st == style]
-        real.append(PeakModel.fit(np.array([(len(s) - 1) * dt for s in own]),
-                                  np.array([s.max() for s in own])))
+        own = [s for s, st in zip(speeds, styles, strict=True) if st == style]
+        real.append(PeakModel.fit(*durations_and_peaks(own, dt)))
         speed, lengths = sample_arrays(float(c), draws, seed)
         sampled.append(PeakModel.fit((lengths - 1) * dt, speed.max(1)))
     return AmplitudeCalibration(tuple(real), tuple(sampled))  # type: ignore[arg-type]
