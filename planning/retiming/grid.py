@@ -22,6 +22,7 @@ at the near-rest ends of a slow profile. The last stretch is the path's end exac
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,10 +48,13 @@ class PathGrid:
     def size(self) -> int:
         return int(self.s.size)
 
-    @property
+    @functools.cached_property
     def step(self) -> np.ndarray:
-        """Interval lengths s_{i+1} - s_i [m], shape (N - 1,)."""
-        return np.diff(self.s)
+        """Interval lengths s_{i+1} - s_i [m], shape (N - 1,) (read-only; every constraint
+        and check asks for it, so it is computed once)."""
+        step = np.diff(self.s)
+        step.setflags(write=False)
+        return step
 
 
 @dataclass(frozen=True)

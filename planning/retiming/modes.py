@@ -12,13 +12,17 @@ control rate with ``sample_trajectory``:
 Every mode also reports the TOPP-RA envelope sdot_max(s), the most any feasible motion can
 reach at each point of the path: where the planned speed touches it, the limits bite.
 
-Limits hold between the grid's nodes too, checked at interior points of every interval
-(``usage.dense_usage``) to ``LIMIT_TOLERANCE``: ``closest`` and ``time_optimal`` solve against
+Limits hold between the grid's nodes too, at every instant: ``usage.dense_usage`` finds the
+exact largest use over every interval. ``closest`` and ``time_optimal`` solve against
 limits tightened by 0.1% (``FIRST_FACTOR``), and further by the overshoot between nodes they
-measure if that is not enough (``Retiming.limit_factor``); ``scaled`` takes its factor from
-the dense use, and ``exact`` rejects a profile that passes a limit anywhere. The desired
-motion starts and ends at rest (``profile.rescale`` brings it there), so no mode depends on
-the control rate except through the sampling itself.
+measure if that is not enough (``Retiming.limit_factor``). The overshoot shrinks only about
+fourfold per tightening, so a motion still over a limit after ``TIGHTENING_ROUNDS`` solves
+(9 of 1440 retimings of random target paths, by 1e-6 to 1e-2) is slowed uniformly by the
+factor its measured use gives (``Retiming.stretch``), which brings it within every limit in
+one step: acceleration use scales with b and velocity use with its square root. ``scaled``
+takes its factor from the dense use, and ``exact`` rejects a profile that passes a limit
+anywhere. The desired motion starts and ends at rest (``profile.rescale`` brings it there), so
+no mode depends on the control rate except through the sampling itself.
 """
 
 from __future__ import annotations
@@ -60,8 +64,9 @@ from robots import cancellation
 
 MODES = ("closest", "time_optimal", "scaled", "exact")
 LIMIT_TOLERANCE = 1e-6  # relative: limit use up to 1 + this counts as within the limits
-# ... on the checked points (nodes and ``usage.INTERIOR``); at any other instant, such as a
-# control tick, the motion is within this of every limit (worst measured: 9e-6, see README).
+# What a response promises at its control ticks (``distortion.limit_tolerance``), with room for
+# the jerk slow-down's own sampling: measured worst 1.000001 over 1440 retimings of random
+# target paths since the check between nodes is exact (it was 1.037 before, when it sampled).
 TRAJECTORY_TOLERANCE = 1e-4
 FEASIBLE = 1.0 + LIMIT_TOLERANCE
 TIGHTENING_ROUNDS = 4  # solves against tightened limits before giving up
@@ -86,8 +91,10 @@ class Retiming:
     TOPP-RA sdot_max(s); ``time_scale`` the slow-down factor of ``scaled`` (1 otherwise);
     ``grid`` and ``desired`` the grid and the desired motion on it; ``bindings`` where a joint
     runs at a limit; ``limit_factor`` the fraction of the limits the solve was held to (1, or a
-    hair less where the motion would pass a limit between nodes); ``timings`` seconds spent per
-    step (grid, envelope, solve, sampling).
+    hair less where the motion would pass a limit between nodes); ``stretch`` the uniform
+    slow-down [time factor] of the last tightened solve that brought it within the limits when
+    the tightening did not (1: none needed); ``timings`` seconds spent per step (grid,
+    envelope, solve, sampling).
     """
 
     mode: str
@@ -101,6 +108,7 @@ class Retiming:
     bindings: tuple[Binding, ...]
     qp_rounds: int
     limit_factor: float = 1.0
+    stretch: float = 1.0
     # Robots with jerk limits (``jerk.py``): the uniform slow-down that brought the jerk
     # within them (1: none needed), and the jerk's peak over its limit per joint.
     jerk_scale: float = 1.0
@@ -157,7 +165,7 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
 
     inner = interior_points(path, grid)  # every limit check of this retiming shares them
     wanted_use = dense_usage(path, grid, wanted.b, v_max, a_max, inner)
-    scale, rounds, dwell, factor = 1.0, 0, wanted.dwell, 1.0
+    scale, rounds, dwell, factor, stretch = 1.0, 0, wanted.dwell, 1.0, 1.0
     if mode == "exact":
         check_exact(wanted_use, parametrize(grid.s, wanted.b, dwell), grid,
                     path.joint_names, v_max, a_max, FEASIBLE)
@@ -183,7 +191,7 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
             solution = solve_closest(problem, fastest)
             return solution.b, solution.rounds
 
-        b, rounds, factor = _within_limits(solve, path, grid, v_max, a_max, inner)
+        b, rounds, factor, stretch = _within_limits(solve, path, grid, v_max, a_max, inner)
         if mode == "time_optimal":
             dwell, status = None, RetimeStatus.TIME_OPTIMAL
         else:
@@ -205,32 +213,45 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
     clock = _lap(timings, "sampling", clock)
     # Where a joint runs at a limit, against the limits the solve was held to (before any
     # slow-down for jerk, which leaves every joint below them).
-    usage = limit_usage(grid, parametrization.b * jerk_scale**2, VelocityLimit(factor * v_max),
-                        AccelerationLimit(factor * a_max).rows(grid))
+    # (A stretch by c slows velocities by c and accelerations by c^2.)
+    usage = limit_usage(grid, parametrization.b * jerk_scale**2,
+                        VelocityLimit(factor / stretch * v_max),
+                        AccelerationLimit(factor / stretch**2 * a_max).rows(grid))
     found = bindings(usage, parametrization.departure, path.joint_names)
     return Retiming(mode=mode, status=status, trajectory=trajectory,
                     parametrization=parametrization, envelope=envelope, grid=grid,
                     desired=wanted, time_scale=scale, bindings=found, qp_rounds=rounds,
-                    limit_factor=factor, jerk_scale=jerk_scale, jerk_usage=jerk_use,
+                    limit_factor=factor, stretch=stretch, jerk_scale=jerk_scale,
+                    jerk_usage=jerk_use,
                     timings=MappingProxyType(timings))
 
 
 def _within_limits(solve, path: JointPath, grid: PathGrid, v_max: np.ndarray,
-                   a_max: np.ndarray, inner: InteriorPoints) -> tuple[np.ndarray, int, float]:
+                   a_max: np.ndarray, inner: InteriorPoints
+                   ) -> tuple[np.ndarray, int, float, float]:
     """``solve(k)`` (b on the grid within k times the limits, and its QP rounds) for the
     first k from ``FIRST_FACTOR`` down whose answer stays within the limits between nodes as
-    well: each round tightens k by the overshoot the last answer showed."""
+    well: each round tightens k by the overshoot the last answer showed. Returns b, the QP
+    rounds, k and the stretch: when ``TIGHTENING_ROUNDS`` solves still overshoot, the last
+    answer slowed uniformly (b divided by the stretch squared) until it fits."""
     k, rounds = FIRST_FACTOR, 0
     for _ in range(TIGHTENING_ROUNDS):
         cancellation.check()
         b, qp = solve(k)
         rounds += qp
-        worst = dense_usage(path, grid, b, v_max, a_max, inner).worst
-        if worst <= FEASIBLE:
-            return b, rounds, k
-        k /= worst * (1.0 + 1e-6)
-    raise RetimingFailed(f"the retimed motion still uses {worst:.6f} of a joint limit between "
-                         f"grid nodes after {TIGHTENING_ROUNDS} tightened solves")
+        use = dense_usage(path, grid, b, v_max, a_max, inner)
+        if use.worst <= FEASIBLE:
+            return b, rounds, k, 1.0
+        held, k = k, k / (use.worst * (1.0 + 1e-6))
+    # Acceleration use is linear in b and velocity use goes with its square root, so dividing
+    # b by the larger of the two overshoots (velocity's squared) brings both to 1 or under.
+    squared = max(float(use.acceleration.max()), float(use.velocity.max()) ** 2)
+    stretched = b / squared
+    worst = dense_usage(path, grid, stretched, v_max, a_max, inner).worst
+    if not math.isfinite(squared) or worst > FEASIBLE:  # a non-finite use: no slow-down helps
+        raise RetimingFailed(f"the retimed motion still uses {use.worst:.6f} of a joint limit "
+                             f"between grid nodes after {TIGHTENING_ROUNDS} tightened solves")
+    return stretched, rounds, held, math.sqrt(squared)
 
 
 def _lap(timings: dict[str, float], name: str, since: float) -> float:

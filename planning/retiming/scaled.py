@@ -6,7 +6,7 @@ b = sdot^2 becomes b / k^2 and every joint velocity scales with 1/k, every joint
 
     k = max(1, max |qd| / v_max, sqrt(max |qdd| / a_max))
 
-over the nodes and the interior points of every interval (``usage.dense_usage``), and rest
+over the whole motion, nodes and between them (``usage.dense_usage``, exact), and rest
 times at the nodes last k times longer. The desired motion starts and ends at rest, so nothing
 else (no speed step at an end, no control period) enters k.
 """

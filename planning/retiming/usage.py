@@ -3,15 +3,18 @@ where the limits bind.
 
 The limits are enforced at the grid's nodes (``constraints.py``). Between two nodes the joint
 velocity |q'(s)| sdot(s) and acceleration q'(s) sddot + q''(s) sdot^2 are smooth but not
-linear (q' is quadratic on the spline's pieces, sdot^2 linear), so they can pass a limit by a
-few hundredths of a percent there. ``dense_usage`` evaluates them at ``INTERIOR`` points inside
-every interval as well: the retiming modes hold the limits on these points (tightening the
-limits they solve against when needed, see ``modes.py``).
+linear (q' is quadratic on the spline's pieces, sdot^2 linear), so they can pass a limit
+there: by up to 3.7% on random target paths when only the nodes and three interior points of
+each interval were checked. ``dense_usage`` finds their exact maximum over every interval
+instead; the retiming modes hold the limits on it (tightening the limits they solve against,
+or slowing the motion, when needed: see ``modes.py``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -40,69 +43,126 @@ def limit_usage(grid: PathGrid, b: np.ndarray, velocity: VelocityLimit,
                       acceleration=rows.usage(b))
 
 
-INTERIOR = (0.25, 0.5, 0.75)  # fractions of each interval where ``dense_usage`` also looks
-
-
 @dataclass(frozen=True)
 class DenseUsage:
-    """The largest |qd| / v_max and |qdd| / a_max per joint over the nodes and ``INTERIOR``
-    points of every interval, shape (n,) each, and where the worst of each is [m]."""
+    """The largest |qd| / v_max and |qdd| / a_max per joint over the whole parametrization,
+    nodes and every instant between them, shape (n,) each, and where each is
+    (``velocity_at``, ``acceleration_at``, (n,) [m], found when asked: only errors need it)."""
 
     velocity: np.ndarray
     acceleration: np.ndarray
-    velocity_at: np.ndarray  # (n,) arc length of each joint's largest velocity use
-    acceleration_at: np.ndarray
+    _locate: Callable[[], tuple[np.ndarray, np.ndarray]] = field(repr=False, compare=False)
 
     @property
     def worst(self) -> float:
         return float(max(self.velocity.max(), self.acceleration.max()))
 
+    @functools.cached_property
+    def _located(self) -> tuple[np.ndarray, np.ndarray]:
+        return self._locate()
+
+    @property
+    def velocity_at(self) -> np.ndarray:
+        return self._located[0]
+
+    @property
+    def acceleration_at(self) -> np.ndarray:
+        return self._located[1]
+
 
 @dataclass(frozen=True)
 class InteriorPoints:
-    """The ``INTERIOR`` points of every interval of a grid [m] and the joint path's q'(s),
-    q''(s) there, shape (N - 1) * len(INTERIOR) (by n): they depend on the grid only, so one
-    retiming evaluates the spline there once for all its checks."""
+    """The midpoint of every interval of a grid [m] and the joint path's q'(s), q''(s) there,
+    shape (N - 1,) and (N - 1, n), with what ``dense_usage`` derives from them and the nodes
+    alone (q' = d0 + c1 f + c2 f^2 on each interval's fraction f): they depend on the grid
+    only, so one retiming computes them once for all its checks."""
 
     s: np.ndarray
     dq: np.ndarray
     ddq: np.ndarray
+    c1: np.ndarray  # (N - 1, n) [rad/m]
+    c2: np.ndarray
+    dq2: np.ndarray  # q'^2 at the nodes, (N, n)
 
 
 def interior_points(path, grid: PathGrid) -> InteriorPoints:
-    s = (grid.s[:-1, None] + grid.step[:, None] * np.asarray(INTERIOR)).ravel()
-    return InteriorPoints(s=s, dq=path(s, 1), ddq=path(s, 2))
+    s = grid.s[:-1] + 0.5 * grid.step
+    dq = path(s, 1)
+    d0, d1 = grid.dq[:-1], grid.dq[1:]
+    return InteriorPoints(s=s, dq=dq, ddq=path(s, 2), c1=4.0 * dq - 3.0 * d0 - d1,
+                          c2=2.0 * (d0 + d1) - 4.0 * dq, dq2=grid.dq**2)
 
 
 def dense_usage(path, grid: PathGrid, b: np.ndarray, velocity: np.ndarray,
                 acceleration: np.ndarray, inner: InteriorPoints | None = None) -> DenseUsage:
-    """Limit use of the parametrization b [m^2/s^2] on ``grid`` of ``path`` (a ``JointPath``)
-    at the nodes and inside every interval, against ``velocity`` [rad/s] and
-    ``acceleration`` [rad/s^2], shape (n,). ``inner`` is ``interior_points(path, grid)``,
-    computed here when not given."""
+    """Limit use of the parametrization b [m^2/s^2] on ``grid`` of ``path`` (a ``JointPath``),
+    its largest over every instant, against ``velocity`` [rad/s] and ``acceleration``
+    [rad/s^2], shape (n,). ``inner`` is ``interior_points(path, grid)``, computed here when not
+    given.
+
+    Exact, not sampled: the grid's intervals lie inside the spline's pieces, so on an
+    interval's fraction f, q' = c0 + c1 f + c2 f^2 (from its values at both ends and the
+    midpoint), q'' is linear, b = b0 + db f and sddot constant. The joint acceleration is then
+    a quadratic in f, largest at an end or at its vertex; qd^2 = q'^2 b is a quintic whose
+    peaks inside are where 2 q'_f b + q' db = 0, a quadratic in f.
+    """
     inner = inner or interior_points(path, grid)
     b = np.maximum(np.asarray(b, dtype=float), 0.0)
-    a = (b[1:] - b[:-1]) / (2.0 * grid.step)
-    frac = np.asarray(INTERIOR)
-    s_in, ddq_in = inner.s, inner.ddq
-    b_in = (b[:-1, None] + (b[1:] - b[:-1])[:, None] * frac).ravel()
-    a_in = np.repeat(a, frac.size)
-    s_all = np.concatenate([grid.s, s_in])
-    b_all = np.concatenate([b, b_in])
-    dq = np.concatenate([grid.dq, inner.dq])
-    qd = np.abs(dq) * np.sqrt(b_all)[:, None] / velocity
-    # Each node on both sides, with the acceleration of the interval before and after it.
-    qdd = np.concatenate([
-        grid.dq[:-1] * a[:, None] + grid.ddq[:-1] * b[:-1, None],
-        grid.dq[1:] * a[:, None] + grid.ddq[1:] * b[1:, None],
-        dq[grid.size:] * a_in[:, None] + ddq_in * b_in[:, None],
-    ])
-    s_acc = np.concatenate([grid.s[:-1], grid.s[1:], s_in])
-    qdd = np.abs(qdd) / acceleration
-    iv, ia = qd.argmax(axis=0), qdd.argmax(axis=0)
-    columns = np.arange(qd.shape[1])
-    return DenseUsage(velocity=qd[iv, columns], acceleration=qdd[ia, columns],
-                      velocity_at=s_all[iv], acceleration_at=s_acc[ia])
+    s, step = grid.s, grid.step
+    b0, db = b[:-1, None], np.diff(b)[:, None]
+    d0, dm, d1, c1, c2 = grid.dq[:-1], inner.dq, grid.dq[1:], inner.c1, inner.c2
+    with np.errstate(divide="ignore", invalid="ignore"):  # NaN and inf land in ``_inside``
+        roots = _roots(5.0 * c2 * db, 3.0 * c1 * db + 4.0 * c2 * b0, 2.0 * c1 * b0 + d0 * db)
+        velocity2 = np.concatenate([inner.dq2 * b[:, None]] + [
+            (d0 + f * (c1 + f * c2)) ** 2 * (b0 + f * db) for f in roots])
+
+        a = db / (2.0 * step[:, None])
+        start = d0 * a + grid.ddq[:-1] * b0
+        end = d1 * a + grid.ddq[1:] * b[1:, None]
+        middle = dm * a + inner.ddq * (b0 + 0.5 * db)
+        linear, curve = 4.0 * middle - 3.0 * start - end, 2.0 * (start + end) - 4.0 * middle
+        vertex = _inside(-linear / (2.0 * curve))
+        qdd = np.abs(np.concatenate([start, end, start + vertex * (linear + vertex * curve)]))
+
+    rv, ra = velocity2.argmax(axis=0), qdd.argmax(axis=0)
+    columns = np.arange(d0.shape[1])
+
+    def locate() -> tuple[np.ndarray, np.ndarray]:
+        return (_where(rv, s, step, s.size, roots), _where(ra, s, step, 0, (0.0, 1.0, vertex)))
+
+    return DenseUsage(velocity=np.sqrt(velocity2[rv, columns]) / velocity,
+                      acceleration=qdd[ra, columns] / acceleration, _locate=locate)
+
+
+def _inside(f: np.ndarray) -> np.ndarray:
+    """``f`` clamped to the interval [0, 1], NaN to 0: a root or vertex outside the interval
+    lands on one of its ends, whose value is counted there already."""
+    return np.fmin(np.fmax(f, 0.0), 1.0)
+
+
+def _roots(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The real roots of a f^2 + b f + c, elementwise, through ``_inside`` (the caller silences
+    the warnings of a missing root). Where a is 0 the second is the linear root -c / b (q = -b
+    there)."""
+    root = np.sqrt(b * b - 4.0 * a * c)  # NaN where there is no real root
+    q = -0.5 * (b + np.copysign(root, b))  # no cancellation between b and the root
+    return _inside(q / a), _inside(c / q)
+
+
+def _where(row: np.ndarray, s: np.ndarray, step: np.ndarray, head: int, fractions
+           ) -> np.ndarray:
+    """Where [m] each joint's chosen ``row`` is: the first ``head`` rows are at the nodes
+    ``s``, then one block of N - 1 rows per interval for each of ``fractions`` (where in the
+    interval: a number, or per interval and joint)."""
+    columns = np.arange(row.size)
+    where = s[np.minimum(row, s.size - 1)]
+    block, interval = np.divmod(row - head, step.size)
+    for k, fraction in enumerate(fractions):
+        chosen = (row >= head) & (block == k)
+        i = interval[chosen]
+        f = fraction if np.isscalar(fraction) else fraction[i, columns[chosen]]
+        where[chosen] = s[i] + step[i] * f
+    return where
 
 
 @dataclass(frozen=True)

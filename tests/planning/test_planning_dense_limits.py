@@ -1,0 +1,124 @@
+"""Limits between the grid's nodes: the dense check finds the acceleration's true maximum in
+every interval, and a motion that the tightened solves leave over a limit is slowed until it
+fits instead of failing.
+
+The five target paths below are from ``bench/goals_bench.py``'s random starts (seed 0, 0.5 m
+from the hand, the experiment's profiles): before, each failed with ``RetimingFailed`` ("still
+uses 1.0000x of a joint limit between grid nodes after 4 tightened solves"), and on the last
+iCub one the acceleration at a control tick passed its limit by 2.3e-4, between the points the
+check looked at.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from planning_cases import Case
+from test_planning_edges import check_plan
+
+import robots
+from planning import joint_path, retime
+from planning.cartesian import line_to
+from planning.profile import rescale
+from planning.retiming import dense_usage, modes
+
+STRETCHED = {
+    "baxter-NC1": ("baxter", "not_careful", 0,
+                   [0.5130816519647317, -0.8338279774485938, -1.7831695300650434,
+                    1.756744713310248, 0.12409419592519333, -0.2947404595612315,
+                    -0.06932741973369128],
+                   [-0.07661865973751408, 0.46343234173626546, 0.8828137094613271]),
+    "baxter-C2": ("baxter", "careful", 1,
+                  [-0.054486639703501094, -1.2338407157376508, 1.4751962014558107,
+                   2.187982773041837, -1.144651995292603, 0.37574945364303236,
+                   -0.2801905538670528],
+                  [-0.8044145285061058, -0.4479889473452013, 0.3901578775122166]),
+    "icub-NC1": ("icub", "not_careful", 0,
+                 [0.8664103496239165, 0.4119296064848637, 0.0632906698249397,
+                  -0.4233590038997961, 1.327272757310606, 0.15925109103712087,
+                  1.1954086083024356, -0.42225008979674516, -0.22338263752042697,
+                  0.29122574064542345],
+                 [0.9445253705712068, -0.1661092748025848, -0.28333643107070366]),
+    "icub-NC2": ("icub", "not_careful", 1,
+                 [0.3553921735372989, 0.1098307966446665, 0.2955168651638973,
+                  -0.3780240115350839, 1.1290423598355188, 0.008122073291983278,
+                  1.5553440905600584, -0.7361195613723389, -0.46763448933798557,
+                  0.3179852365359888],
+                 [-0.15027443135489443, -0.6688860409296887, -0.7280172110124664]),
+    "panda-C3": ("panda", "careful", 2,
+                 [0.6317674073179438, 0.8146819845649476, 0.49459231964703454,
+                  -2.311479386582458, -1.772491302388529, 1.8855134643405935,
+                  1.462605281941046],
+                 [-0.5073000629150747, -0.7578697416445866, -0.41021957640503803]),
+}
+
+
+def _case(key: str):
+    """The target path's ``Case`` and the experiment's profile (seed 0) it was timed with."""
+    from generative import Sampler
+
+    name, style, index, start, direction = STRETCHED[key]
+    robot = robots.get_robot(name)
+    start = np.asarray(start)
+    path = line_to(robot, start, robot.fk(start)[:3, 3] + 0.5 * np.asarray(direction))
+    joints = joint_path(robot, path, start=start)
+    # ProfileC1..3 are the careful draws of seed 0, ProfileNC1..3 the not-careful of seed 1.
+    profile = Sampler.load().sample(style, 3, 0 if style == "careful" else 1)[index]
+    return Case(robot, "target", path, joints, float("nan")), profile
+
+
+@pytest.mark.parametrize("key", list(STRETCHED))
+def test_a_motion_the_tightening_leaves_over_a_limit_is_stretched_to_fit(key):
+    case, profile = _case(key)
+    result = check_plan(case, profile, "closest")  # finite differences within the limits
+    assert result.stretch > 1.0, "the case no longer needs the stretch: pick another"
+    assert result.stretch < 1.01
+    assert result.bindings, "the stretched motion runs at a limit: its spans are reported"
+    use = dense_usage(case.joints, result.grid, result.parametrization.b,
+                      np.asarray(case.robot.limits.velocity),
+                      np.asarray(case.robot.limits.acceleration))
+    assert use.worst <= 1.0 + modes.LIMIT_TOLERANCE
+
+
+def test_without_the_stretch_the_tightening_alone_would_not_fit(monkeypatch):
+    """The stretch is what makes these fit: with more tightening rounds instead, the same case
+    needs about ten solves."""
+    case, profile = _case("baxter-C2")
+    desired = rescale(profile, case.path.length)
+    monkeypatch.setattr(modes, "TIGHTENING_ROUNDS", 20)
+    slow = retime(case.joints, desired, "closest")
+    assert slow.stretch == 1.0
+    monkeypatch.setattr(modes, "TIGHTENING_ROUNDS", 4)
+    fast = retime(case.joints, desired, "closest")
+    assert fast.stretch > 1.0
+    # Both fit; the stretched one is the slower by less than its stretch.
+    assert fast.duration == pytest.approx(slow.duration, rel=0.01)
+
+
+@pytest.mark.parametrize("key", ["icub-NC2", "icub-NC1", "baxter-NC1"])
+def test_dense_use_is_the_maximum_over_every_interval(key):
+    """Against a fine sampling of every interval (401 points): the dense acceleration use is
+    the maximum to 1e-6, and the velocity's to 1e-7, where the nodes and three interior points
+    of every interval (what the check used to look at) fall short of the acceleration's."""
+    case, profile = _case(key)
+    result = retime(case.joints, rescale(profile, case.path.length), "closest")
+    grid, b = result.grid, result.parametrization.b
+    a_max = np.asarray(case.robot.limits.acceleration)
+    use = dense_usage(case.joints, grid, b, np.asarray(case.robot.limits.velocity), a_max)
+
+    fraction = np.linspace(0.0, 1.0, 401)
+    s = (grid.s[:-1, None] + grid.step[:, None] * fraction).ravel()
+    b_fine = (b[:-1, None] + np.diff(b)[:, None] * fraction).ravel()
+    a = np.repeat(np.diff(b) / (2.0 * grid.step), fraction.size)
+    qdd = case.joints(s, 1) * a[:, None] + case.joints(s, 2) * b_fine[:, None]
+    fine = (np.abs(qdd) / a_max).max(axis=0)
+    assert use.acceleration == pytest.approx(fine, rel=1e-6, abs=1e-9)
+    assert np.all(use.acceleration >= fine - 1e-12)  # the vertex is the exact maximum
+    qd = np.abs(case.joints(s, 1)) * np.sqrt(b_fine)[:, None]
+    fine_velocity = (qd / np.asarray(case.robot.limits.velocity)).max(axis=0)
+    assert np.abs(use.velocity - fine_velocity).max() <= 1e-7
+
+    points = [0.0, 0.25, 0.5, 0.75, 1.0]  # where the check used to look
+    on = np.isin(np.round(fraction, 12), np.round(points, 12))
+    coarse = (np.abs(qdd.reshape(grid.size - 1, fraction.size, -1)[:, on]) / a_max)
+    assert coarse.max() < fine.max(), "the five points would have found it anyway"
