@@ -76,8 +76,12 @@ def cpu_seconds(pid: int) -> float:
 async def run_load(url: str, concurrency: int, duration: float, warmup: float = 0.0,
                    body: dict | None = None, path: str = "/v1/trajectories",
                    pid: int | None = None, headers: dict | None = None,
-                   events: list | None = None, window: float | None = None) -> dict:
-    """The load run; ``events`` gets (time, status) of every request, for fault timelines."""
+                   events: list | None = None, window: float | None = None,
+                   stagger: float = 0.0) -> dict:
+    """The load run; ``events`` gets (time, status) of every request, for fault timelines.
+    Client i opens its connection ``i * stagger`` seconds after the start (within the
+    warm-up): clients that connect in one burst can all land on one worker of a server whose
+    workers share a socket, as the first to wake accepts every pending connection."""
     body = body or DEFAULT_BODY
     started = time.monotonic()
     cpu_started = time.process_time()
@@ -90,6 +94,7 @@ async def run_load(url: str, concurrency: int, duration: float, warmup: float = 
 
     async def client_loop(worker: int):
         nonlocal counter
+        await asyncio.sleep(worker * stagger)
         async with httpx.AsyncClient(base_url=url, timeout=120.0, headers=headers) as client:
             while time.monotonic() < stop:
                 counter += 1

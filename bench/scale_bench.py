@@ -34,9 +34,16 @@ from service.localserver import free_port, nginx_conf, serve, wait_ready
 ROOT = Path(__file__).parents[1]
 
 
+# Clients connect 0.1 s apart, as independent callers do, not in one burst (``load.run_load``).
+STAGGER = 0.1  # [s]: the 16 connections are open 1.5 s into the 5 s warm-up
+
+
 def throughput(model: Path, workers: int, duration: float, concurrency: int = 16) -> dict:
-    with serve(model, workers=workers) as (url, process):
-        return asyncio.run(run_load(url, concurrency, duration, warmup=5.0, pid=process.pid))
+    # At the service's default log level (access logs on), as deployed; and ready only once
+    # every worker is (``serve``), or the keep-alive connections all go to the first.
+    with serve(model, workers=workers, log_level="info") as (url, process):
+        return asyncio.run(run_load(url, concurrency, duration, warmup=5.0, pid=process.pid,
+                                    stagger=STAGGER))
 
 
 def kill_one_mid_run(model: Path, duration: float) -> dict:

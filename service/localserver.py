@@ -7,6 +7,7 @@ import os
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -34,13 +35,31 @@ def wait_ready(url: str, timeout: float = 90.0, process: subprocess.Popen | None
     raise TimeoutError(f"{url} not ready after {timeout} s")
 
 
+LOADED = "resources loaded"  # what each worker logs at info level once it can plan
+
+
 @contextmanager
 def serve(model_path: Path, port: int | None = None, workers: int = 1, env: dict | None = None,
-          log: Path | None = None):
-    """``gesto serve`` in a subprocess; yields its base URL, stops it afterwards."""
+          log: Path | None = None, log_level: str = "warning"):
+    """``gesto serve`` in a subprocess; yields its base URL once every worker is ready, stops
+    it afterwards.
+
+    With several workers, one answering /readyz is not enough: a client that opens its
+    keep-alive connections while another worker is still loading sends everything to the
+    first (a load run then measures one worker). So the workers log at info level, and the
+    server counts as ready when each has logged that its resources are loaded (to ``log``,
+    or a temporary file)."""
     port = port or free_port()
+    several = workers > 1
+    if several:
+        log_level = "info"
     environment = {**os.environ, "GESTO_MODEL_PATH": str(model_path),
-                   "GESTO_LOG_LEVEL": "warning", **(env or {})}
+                   "GESTO_LOG_LEVEL": log_level, **(env or {})}
+    scratch = None
+    if several and log is None:
+        scratch = tempfile.NamedTemporaryFile("w", suffix=".log", delete=False)  # noqa: SIM115
+        log = Path(scratch.name)
+        scratch.close()
     output = open(log, "w") if log else subprocess.DEVNULL  # noqa: SIM115
     process = subprocess.Popen(
         [sys.executable, "-m", "service.cli", "serve", "--port", str(port),
@@ -50,6 +69,8 @@ def serve(model_path: Path, port: int | None = None, workers: int = 1, env: dict
     url = f"http://127.0.0.1:{port}"
     try:
         wait_ready(url, process=process)
+        if several:
+            _wait_logged(log, LOADED, workers, process)
         yield url, process
     finally:
         process.terminate()
@@ -59,6 +80,20 @@ def serve(model_path: Path, port: int | None = None, workers: int = 1, env: dict
             process.kill()
         if log:
             output.close()
+        if scratch is not None:
+            os.unlink(scratch.name)
+
+
+def _wait_logged(log: Path, text: str, count: int, process: subprocess.Popen,
+                 timeout: float = 90.0) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if process.poll() is not None:
+            raise RuntimeError(f"server exited with {process.returncode}")
+        if log.read_text(errors="replace").count(text) >= count:
+            return
+        time.sleep(0.2)
+    raise TimeoutError(f"fewer than {count} workers logged {text!r} after {timeout} s")
 
 
 PROXY = Path(__file__).parents[1] / "deploy" / "nginx" / "gesto-proxy.conf"

@@ -140,6 +140,18 @@ def test_gesto_serve_leaves_no_metrics_folder_behind(model_path, tmp_path):
     assert not list(tmp_path.glob("gesto-metrics-*"))
 
 
+def test_a_server_of_several_workers_is_ready_when_every_worker_is(model_path, tmp_path):
+    """``serve`` yields once each worker has loaded its resources (a load run that starts
+    earlier sends every keep-alive connection to the first worker): each logged it, and
+    readiness on fresh connections, whichever worker takes them, is never 503."""
+    from service.localserver import LOADED
+
+    log = tmp_path / "server.log"
+    with serve(model_path, workers=2, log=log) as (url, _):
+        assert log.read_text().count(LOADED) == 2
+        assert {httpx.get(f"{url}/readyz", timeout=10).status_code for _ in range(20)} == {200}
+
+
 def test_a_timed_out_computation_stops_within_a_second(model_path):
     """Past its deadline a request is answered 504 and its computation stops (it is checked
     between stages, items and roll-out chunks): the process is idle a second later."""
