@@ -61,8 +61,13 @@ def main() -> None:
     ratios = []
     for name in robots.list_robots():
         robot = robots.get_robot(name)
-        lines = [min(stages(robot, cartesian_path(robot, p), profiles)
-                     for _ in range(args.repeat)) for p in PLANE_NAMES]
+        planes = [cartesian_path(robot, p) for p in PLANE_NAMES]
+
+        def line_times(planes=planes, robot=robot):
+            return [min(stages(robot, path, profiles) for _ in range(args.repeat))
+                    for path in planes]
+
+        before = line_times()
         rng = np.random.default_rng(0)
         lower = np.asarray(robot.limits.position_lower)
         upper = np.asarray(robot.limits.position_upper)
@@ -76,6 +81,9 @@ def main() -> None:
                 timed.append(min(stages(robot, path, profiles, q) for _ in range(args.repeat)))
             except PlanningError:
                 skipped += 1
+        # The lines timed before and after the target paths, the faster of each kept: a slow
+        # spell of this shared machine during one side does not inflate the ratio.
+        lines = [min(b, a) for b, a in zip(before, line_times(), strict=True)]
         line_ms, goal_ms = 1000 * statistics.median(lines), 1000 * statistics.median(timed)
         ratios.append(goal_ms / line_ms)
         print(f"| {name} | {line_ms:.1f} | {goal_ms:.1f} | {goal_ms / line_ms:.2f} | "
