@@ -1,6 +1,7 @@
 """Limits at every control tick on random target paths: for each robot, 0.5 m straight paths
 from random starts (as ``goals_bench.py`` draws them), each retimed with the experiment's six
-profiles in ``closest`` and ``time_optimal`` mode. Counts the retimings that fail, those the
+profiles in the ``closest``, ``time_optimal`` and ``scaled`` modes. Counts the retimings
+that fail, those the
 tightening alone did not bring within the limits (``Retiming.stretch`` > 1), and the worst
 velocity and acceleration use at the trajectory's ticks, as the response reports them.
 
@@ -19,6 +20,8 @@ from planning.cartesian import line_to
 from planning.errors import PlanningError
 from planning.profile import rescale
 
+MODES = ("closest", "time_optimal", "scaled")
+
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -30,8 +33,8 @@ def main() -> None:
 
     profiles = experiment.profiles(Sampler.load(), 0)
     print("| robot | retimings | failed | stretched | worst velocity use | worst acceleration "
-          "use |")
-    print("|---|---|---|---|---|---|")
+          "use | worst jerk use |")
+    print("|---|---|---|---|---|---|---|")
     for name in robots.list_robots():
         robot = robots.get_robot(name)
         rng = np.random.default_rng(args.seed)
@@ -40,7 +43,7 @@ def main() -> None:
         v_max, a_max = np.asarray(robot.limits.velocity), np.asarray(robot.limits.acceleration)
         paths, tries = 0, 0
         total = failed = stretched = 0
-        worst_v = worst_a = 0.0
+        worst_v = worst_a = worst_j = 0.0
         while paths < args.starts and tries < 10000:
             tries += 1
             q = lower + 0.1 * (upper - lower) + 0.8 * (upper - lower) * rng.random(robot.dof)
@@ -53,7 +56,7 @@ def main() -> None:
                 continue  # unreachable: the planner says why; not a retiming
             paths += 1
             for profile in profiles.values():
-                for mode in ("closest", "time_optimal"):
+                for mode in MODES:
                     total += 1
                     try:
                         result = retime(joints, rescale(profile, path.length), mode=mode)
@@ -65,7 +68,11 @@ def main() -> None:
                     worst_v = max(worst_v, float((np.abs(trajectory.velocities) / v_max).max()))
                     worst_a = max(worst_a,
                                   float((np.abs(trajectory.accelerations) / a_max).max()))
-        print(f"| {name} | {total} | {failed} | {stretched} | {worst_v:.6f} | {worst_a:.6f} |")
+                    if result.jerk_usage is not None:  # on the controller's own ticks
+                        worst_j = max(worst_j, float(np.max(result.jerk_usage)))
+        jerk = f"{worst_j:.6f}" if robot.limits.jerk is not None else "(no limit)"
+        print(f"| {name} | {total} | {failed} | {stretched} | {worst_v:.6f} | {worst_a:.6f} | "
+              f"{jerk} |")
 
 
 if __name__ == "__main__":
