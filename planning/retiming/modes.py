@@ -17,12 +17,12 @@ exact largest use over every interval. ``closest`` and ``time_optimal`` solve ag
 limits tightened by 0.1% (``FIRST_FACTOR``), and further by the overshoot between nodes they
 measure if that is not enough (``Retiming.limit_factor``). The overshoot shrinks only about
 fourfold per tightening, so a motion still over a limit after ``TIGHTENING_ROUNDS`` solves
-(9 of 1440 retimings of random target paths, by 1e-6 to 1e-2) is slowed uniformly by the
-factor its measured use gives (``Retiming.stretch``), which brings it within every limit in
-one step: acceleration use scales with b and velocity use with its square root. ``scaled``
-takes its factor from the dense use, and ``exact`` rejects a profile that passes a limit
-anywhere. The desired motion starts and ends at rest (``profile.rescale`` brings it there), so
-no mode depends on the control rate except through the sampling itself.
+(9 of 1440 retimings of random target paths, by 1e-6 to 1e-2) is slowed, outside its rests,
+by the time factor its measured use gives (``Retiming.stretch``), which brings it within
+every limit in one step: acceleration use scales with b and velocity use with its square
+root. ``scaled`` takes its factor from the dense use, and ``exact`` rejects a profile that
+passes a limit anywhere. The desired motion starts and ends at rest (``profile.rescale``
+brings it there), so no mode depends on the control rate except through the sampling itself.
 """
 
 from __future__ import annotations
@@ -65,8 +65,9 @@ from robots import cancellation
 MODES = ("closest", "time_optimal", "scaled", "exact")
 LIMIT_TOLERANCE = 1e-6  # relative: limit use up to 1 + this counts as within the limits
 # What a response promises at its control ticks (``distortion.limit_tolerance``), with room for
-# the jerk slow-down's own sampling: measured worst 1.000001 over 1440 retimings of random
-# target paths since the check between nodes is exact (it was 1.037 before, when it sampled).
+# the jerk slow-down's own sampling: measured worst 0.999999 over 2160 retimings of random
+# target paths since the check between nodes is exact (``bench/limits_bench.py``; it was 1.037
+# when the check sampled three interior points).
 TRAJECTORY_TOLERANCE = 1e-4
 FEASIBLE = 1.0 + LIMIT_TOLERANCE
 TIGHTENING_ROUNDS = 4  # solves against tightened limits before giving up
