@@ -13,14 +13,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from planning_cases import Case
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from planning_cases import PLANES, ROBOTS, Case, case_for
 from test_planning_edges import check_plan
 
 import robots
 from planning import joint_path, retime
 from planning.cartesian import line_to
 from planning.profile import rescale
-from planning.retiming import dense_usage, modes
+from planning.retiming import build_grid, dense_usage, modes
 
 STRETCHED = {
     "baxter-NC1": ("baxter", "not_careful", 0,
@@ -122,3 +124,39 @@ def test_dense_use_is_the_maximum_over_every_interval(key):
     on = np.isin(np.round(fraction, 12), np.round(points, 12))
     coarse = (np.abs(qdd.reshape(grid.size - 1, fraction.size, -1)[:, on]) / a_max)
     assert coarse.max() < fine.max(), "the five points would have found it anyway"
+
+
+@settings(max_examples=40, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(robot=st.sampled_from(ROBOTS), plane=st.sampled_from(PLANES),
+       waves=st.lists(st.tuples(st.floats(0.5, 12.0), st.floats(0.0, 6.3)), min_size=1,
+                      max_size=3),
+       rough=st.floats(0.0, 1.0))
+def test_dense_use_never_falls_below_the_use_anywhere_in_an_interval(robot, plane, waves,
+                                                                    rough):
+    """For b >= 0 on a real grid, smooth (a few waves, at rest at both ends) or rough (noise
+    added), the dense use is at least the use at 201 points of every interval: it is the
+    maximum, not a sample of it (the old check, at the nodes and three interior points,
+    fails this)."""
+    case = case_for(robot, plane)
+    grid, _ = build_grid(case.joints, case.desired(case.profile("not_careful")))
+    x = (grid.s - grid.s[0]) / (grid.s[-1] - grid.s[0])
+    b = np.sin(np.pi * x) ** 2 * (1.0 + sum(0.8 / len(waves) * np.sin(k * np.pi * x + phase)
+                                           for k, phase in waves))
+    b = 0.3 * np.maximum(b, 0.0) * (1.0 + rough * np.random.default_rng(0).random(grid.size))
+    v_max = np.asarray(case.robot.limits.velocity)
+    a_max = np.asarray(case.robot.limits.acceleration)
+    use = dense_usage(case.joints, grid, b, v_max, a_max)
+
+    fraction = np.linspace(0.0, 1.0, 201)
+    s = (grid.s[:-1, None] + grid.step[:, None] * fraction).ravel()
+    b_fine = (b[:-1, None] + np.diff(b)[:, None] * fraction).ravel()
+    a = np.repeat(np.diff(b) / (2.0 * grid.step), fraction.size)
+    dq, ddq = case.joints(s, 1), case.joints(s, 2)
+    velocity = (np.abs(dq) * np.sqrt(b_fine)[:, None] / v_max).max(axis=0)
+    acceleration = (np.abs(dq * a[:, None] + ddq * b_fine[:, None]) / a_max).max(axis=0)
+    assert np.all(use.velocity >= velocity * (1 - 1e-9))
+    assert np.all(use.acceleration >= acceleration * (1 - 1e-9))
+    # ... and not above it by more than what 201 points can miss.
+    assert np.all(use.velocity <= velocity * (1 + 1e-3) + 1e-12)
+    assert np.all(use.acceleration <= acceleration * (1 + 1e-3) + 1e-12)
