@@ -123,12 +123,14 @@ def _solve_pose(robot, target_position, target_rotation, q0, rest, lower, upper,
         gain = nullspace_gain if iteration < NULLSPACE_ITERATIONS else 0.0
         if not hold:
             jac, error = jac[:3], error[:3]
-        step = _limited_step(jac, np.array(error), gain * (rest - q) if gain else None, q,
-                             lower, upper)
+        step, inside = _limited_step(jac, np.array(error), gain * (rest - q) if gain else None,
+                                     q, lower, upper)
         largest = float(np.abs(step).max())
         if largest > MAX_STEP:
             step *= MAX_STEP / largest
-        q = np.minimum(np.maximum(q + step, lower), upper)
+            inside = None
+        # ``inside``: q + step, already computed and within the limits (clipping is a no-op).
+        q = inside if inside is not None else np.minimum(np.maximum(q + step, lower), upper)
         evaluated = False
     if not evaluated:  # the last step was not checked: measure where it landed
         position_error, orientation_error = pose_error(
@@ -169,8 +171,10 @@ def _pose_matrix(position, rotation) -> np.ndarray:
     return pose
 
 
-def _limited_step(jac, error, toward_rest, q, lower, upper) -> np.ndarray:
-    """A damped least-squares step with a null-space pull, clamping joints at their limits.
+def _limited_step(jac, error, toward_rest, q, lower, upper
+                  ) -> tuple[np.ndarray, np.ndarray | None]:
+    """A damped least-squares step with a null-space pull, clamping joints at their limits,
+    and ``q + step`` when no joint needed it (else None).
 
     A joint whose step would cross its limit is fixed at the limit and the remaining task is
     re-solved with the others, at most once per joint.
@@ -178,7 +182,7 @@ def _limited_step(jac, error, toward_rest, q, lower, upper) -> np.ndarray:
     step = _dls_step(jac, error, toward_rest)
     trial = q + step
     if float(((upper - trial) * (trial - lower)).min()) >= 0.0:
-        return step  # the usual case, away from the limits (both factors >= 0)
+        return step, trial  # the usual case, away from the limits (both factors >= 0)
     if toward_rest is None:
         toward_rest = np.zeros(q.size)
     free = np.ones(q.size, dtype=bool)
@@ -193,7 +197,7 @@ def _limited_step(jac, error, toward_rest, q, lower, upper) -> np.ndarray:
         residual = error - jac[:, ~free] @ step[~free]
         step[free] = _dls_step(jac[:, free], residual, toward_rest[free])
         trial = q + step
-    return step
+    return step, None
 
 
 def _dls_step(jac, error, secondary) -> np.ndarray:
