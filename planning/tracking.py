@@ -82,8 +82,10 @@ def tangential_speed(positions: np.ndarray, dt: float) -> np.ndarray:
 
 
 # The lags scoring within this of the best are scored again one by one with
-# ``metrics.pearson``: summed in another order, a tie could otherwise break the other way.
-ROUND_OFF = 1e-9
+# ``metrics.pearson``: summed in another order, a tie could otherwise break the other way. The
+# screen's one-pass scores are within about 1e-13 of the two-pass ones on motions, and 4e-8 on
+# nearly constant parts (3000 random pairs): the window is far wider than either.
+ROUND_OFF = 1e-6
 
 
 @functools.lru_cache(maxsize=64)
@@ -100,7 +102,7 @@ def delay(reference: np.ndarray, signal: np.ndarray, dt: float,
 
     Positive when ``signal`` comes later. Each lag is scored by the Pearson correlation of the
     overlapping parts, so partial overlaps are not penalized; the resolution is one sample.
-    Every lag is scored at once (``_lagged_pearson``); the lags within round-off of the best
+    Every lag is scored at once (``_lagged_pearson``); the lags within ``ROUND_OFF`` of the best
     are scored again one by one, as a loop over lags would, so the answer (the first best
     lag) is the same.
     """
@@ -130,22 +132,33 @@ def _overlap_pearson(reference: np.ndarray, signal: np.ndarray, k: int) -> float
 
 def _lagged_pearson(reference: np.ndarray, signal: np.ndarray, lags: np.ndarray) -> np.ndarray:
     """Pearson correlation of ``reference[: n - k]`` with ``signal[k:]`` (``k >= 0``, and the
-    mirror for ``k < 0``) for every lag k at once, NaN where either part is constant: each
-    lag's overlap is a row of a masked matrix, centred on its own mean (the two-pass formula
-    of ``metrics.pearson``, so short overlaps keep their precision)."""
+    mirror for ``k < 0``) for every lag k at once, NaN where either part is constant: from
+    each part's sum and sum of squares and one cross-correlation of the two series, O(n) per
+    lag in C. Each part is a prefix or a suffix of its series, so its sums are running sums
+    taken from the nearer end (no difference of two large sums), and the one-pass formula is
+    then within about n eps of the two-pass one: far inside ``ROUND_OFF``, within which
+    ``delay`` scores the leading lags again with ``metrics.pearson``. A part of zeros (a motion
+    at rest) has sums of exactly zero, so it is NaN here as there."""
     n = reference.size
-    m = n - np.abs(lags)
-    index = np.arange(n)[None, :]
-    inside = index < m[:, None]
-    ref_start = np.where(lags >= 0, 0, -lags)[:, None]
-    sig_start = np.where(lags >= 0, lags, 0)[:, None]
-    a = np.where(inside, reference[np.minimum(ref_start + index, n - 1)], 0.0)
-    b = np.where(inside, signal[np.minimum(sig_start + index, n - 1)], 0.0)
-    a = np.where(inside, a - (a.sum(axis=1) / m)[:, None], 0.0)
-    b = np.where(inside, b - (b.sum(axis=1) / m)[:, None], 0.0)
-    norm = np.sqrt(np.einsum("ij,ij->i", a, a) * np.einsum("ij,ij->i", b, b))
+    m = (n - np.abs(lags)).astype(float)
+    later = lags >= 0  # reference's prefix against signal's suffix
+    a, a2 = _part_sums(reference, m, later)
+    b, b2 = _part_sums(signal, m, ~later)
+    # np.correlate(signal, reference, "full")[n - 1 + k] = sum_i signal[i + k] reference[i]
+    ab = np.correlate(signal, reference, "full")[n - 1 + lags]
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(norm > 0, np.einsum("ij,ij->i", a, b) / norm, np.nan)
+        variance = (a2 - a * a / m) * (b2 - b * b / m)
+        return np.where(variance > 0, (ab - a * b / m) / np.sqrt(variance), np.nan)
+
+
+def _part_sums(series: np.ndarray, length: np.ndarray, prefix: np.ndarray):
+    """Sum and sum of squares of the first ``length`` samples of ``series`` where ``prefix``,
+    else of its last ``length``, elementwise."""
+    index = length.astype(int) - 1
+    ahead, behind = np.cumsum(series), np.cumsum(series[::-1])
+    ahead2, behind2 = np.cumsum(series * series), np.cumsum(series[::-1] ** 2)
+    return (np.where(prefix, ahead[index], behind[index]),
+            np.where(prefix, ahead2[index], behind2[index]))
 
 
 def _shifted(signal: np.ndarray, samples: int) -> np.ndarray:

@@ -141,7 +141,8 @@ def test_joint_leaving_its_range_is_reported_and_median_summarizes():
 
 def test_delay_is_the_first_best_lag_of_a_loop_over_lags():
     """The vectorized delay against the plain loop it replaced, on noisy, flat, spiky and
-    short series (ties must break the same way: the first best lag)."""
+    short series, and series at rest at one end (ties must break the same way: the first best
+    lag; the screen's one-pass scores must not drop the best)."""
     from planning.metrics import pearson
     from planning.tracking import delay
 
@@ -157,7 +158,7 @@ def test_delay_is_the_first_best_lag_of_a_loop_over_lags():
         return best_lag * dt
 
     rng = np.random.default_rng(5)
-    for trial in range(200):
+    for trial in range(400):
         n = int(rng.integers(5, 350))
         t = np.linspace(0.0, 1.0, n)
         ref = np.sin(np.pi * t) ** rng.uniform(1, 4) + rng.normal(0, rng.choice([0, 1e-3]), n)
@@ -169,4 +170,8 @@ def test_delay_is_the_first_best_lag_of_a_loop_over_lags():
             sig[n // 2] = 1.0
         if trial % 13 == 0:
             ref[: n // 3] = 1e-7 * rng.normal(size=n // 3)
+        if trial % 5 == 0:  # the planned motion at rest past its end, as in a validation
+            ref[int(0.8 * n):] = 0.0
+        if trial % 17 == 0:
+            sig[: n // 4] = 0.0
         assert delay(ref, sig, 0.01) == loop(ref, sig, 0.01), trial
