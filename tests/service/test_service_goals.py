@@ -105,3 +105,32 @@ def test_robot_detail_and_forward_kinematics(client):
     bad = client.post("/v1/robots/icub/fk", json={"start": {"torso_yaw": 0.0}})
     assert bad.status_code == 422 and "is missing" in bad.json()["detail"]
     assert client.post("/v1/robots/r2d2/fk", json={"start": {}}).status_code == 404
+
+
+def test_a_target_path_the_tightening_alone_could_not_fit_is_answered_within_the_limits(client):
+    """One of the random target paths whose retiming used to fail (422 ``RetimingFailed``:
+    "still uses 1.0098 of a joint limit after 4 tightened solves"): over HTTP it is planned,
+    slowed by a hair, and its joint trajectory stays within every limit by its own finite
+    differences (tests/planning/test_planning_dense_limits.py has the planner's side)."""
+    from generative import Sampler
+
+    robot = robots.get_robot("baxter")
+    q = np.array([-0.054486639703501094, -1.2338407157376508, 1.4751962014558107,
+                  2.187982773041837, -1.144651995292603, 0.37574945364303236,
+                  -0.2801905538670528])
+    direction = np.array([-0.8044145285061058, -0.4479889473452013, 0.3901578775122166])
+    target = (robot.fk(q)[:3, 3] + 0.5 * direction).tolist()
+    profile = Sampler.load().sample("careful", 3, 0)[1]
+    response = client.post("/v1/trajectories", json={
+        "robot": "baxter", "start": dict(zip(robot.joint_names, q.tolist(), strict=True)),
+        "target": target, "profile": {"dt": profile.dt, "speed": list(map(float, profile.speed))}})
+    assert response.status_code == 200, response.text
+    trajectory = response.json()["trajectory"]
+    positions, time = np.asarray(trajectory["positions"]), np.asarray(trajectory["time"])
+    h = float(time[1] - time[0])
+    bound = 1.0 + 1e-4  # distortion.limit_tolerance
+    velocity = np.abs(np.diff(positions, axis=0)) / h / np.asarray(robot.limits.velocity)
+    acceleration = (np.abs(np.diff(positions, 2, axis=0)) / h**2
+                    / np.asarray(robot.limits.acceleration))
+    assert velocity.max() <= bound and acceleration.max() <= bound
+    assert acceleration.max() > 0.95, "the limits bind on this path: it must be cut, not slow"
