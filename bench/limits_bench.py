@@ -1,9 +1,9 @@
 """Limits at every control tick on random target paths: for each robot, 0.5 m straight paths
 from random starts (as ``goals_bench.py`` draws them), each retimed with the experiment's six
-profiles in the ``closest``, ``time_optimal`` and ``scaled`` modes. Counts the retimings
-that fail, those the
-tightening alone did not bring within the limits (``Retiming.stretch`` > 1), and the worst
-velocity and acceleration use at the trajectory's ticks, as the response reports them.
+profiles in the ``closest``, ``time_optimal`` and ``scaled`` modes. Counts the retimings that
+fail, those the tightening alone did not bring within the limits (``Retiming.stretch`` > 1),
+and the worst velocity and acceleration use at the trajectory's ticks, as the response
+reports them (and the jerk's, on the controller's own ticks, where the robot has limits).
 
     .venv/bin/python bench/limits_bench.py [--starts 30] [--seed 0]
 """
@@ -63,7 +63,7 @@ def main() -> None:
                     except PlanningError:
                         failed += 1
                         continue
-                    stretched += getattr(result, "stretch", 1.0) > 1.0
+                    stretched += result.stretch > 1.0
                     trajectory = result.trajectory
                     worst_v = max(worst_v, float((np.abs(trajectory.velocities) / v_max).max()))
                     worst_a = max(worst_a,

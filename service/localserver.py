@@ -35,9 +35,6 @@ def wait_ready(url: str, timeout: float = 90.0, process: subprocess.Popen | None
     raise TimeoutError(f"{url} not ready after {timeout} s")
 
 
-LOADED = "resources loaded"  # what each worker logs at info level once it can plan
-
-
 @contextmanager
 def serve(model_path: Path, port: int | None = None, workers: int = 1, env: dict | None = None,
           log: Path | None = None, log_level: str = "warning"):
@@ -70,6 +67,8 @@ def serve(model_path: Path, port: int | None = None, workers: int = 1, env: dict
     try:
         wait_ready(url, process=process)
         if several:
+            from service.resources import LOADED
+
             _wait_logged(log, LOADED, workers, process)
         yield url, process
     finally:

@@ -98,6 +98,9 @@ def load_robots() -> tuple[dict[str, robots.Robot], list[robots.SpecProblem]]:
     return arms, problems
 
 
+LOADED = "resources loaded"  # logged at info level once a worker can plan (localserver waits)
+
+
 @dataclass
 class Loader:
     """Loads the resources in a background thread so the process answers /healthz at once."""
@@ -114,7 +117,7 @@ class Loader:
     def _load(self) -> None:
         try:
             self.resources = load_resources(self.settings)
-            log.info("resources loaded in %.2f s", self.resources.loaded_in)
+            log.info("%s in %.2f s", LOADED, self.resources.loaded_in)
         except Exception as error:  # reported by /readyz, which stays 503
             self.error = f"{type(error).__name__}: {error}"
             log.exception("loading resources failed")

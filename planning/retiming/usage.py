@@ -72,12 +72,11 @@ class DenseUsage:
 
 @dataclass(frozen=True)
 class InteriorPoints:
-    """The midpoint of every interval of a grid [m] and the joint path's q'(s), q''(s) there,
-    shape (N - 1,) and (N - 1, n), with what ``dense_usage`` derives from them and the nodes
-    alone (q' = d0 + c1 f + c2 f^2 on each interval's fraction f): they depend on the grid
-    only, so one retiming computes them once for all its checks."""
+    """The joint path's q'(s), q''(s) at the midpoint of every interval of a grid, shape
+    (N - 1, n), with what ``dense_usage`` derives from them and the nodes alone (q' = d0 + c1 f
+    + c2 f^2 on each interval's fraction f): they depend on the grid only, so one retiming
+    computes them once for all its checks."""
 
-    s: np.ndarray
     dq: np.ndarray
     ddq: np.ndarray
     c1: np.ndarray  # (N - 1, n) [rad/m]
@@ -89,7 +88,7 @@ def interior_points(path, grid: PathGrid) -> InteriorPoints:
     s = grid.s[:-1] + 0.5 * grid.step
     dq = path(s, 1)
     d0, d1 = grid.dq[:-1], grid.dq[1:]
-    return InteriorPoints(s=s, dq=dq, ddq=path(s, 2), c1=4.0 * dq - 3.0 * d0 - d1,
+    return InteriorPoints(dq=dq, ddq=path(s, 2), c1=4.0 * dq - 3.0 * d0 - d1,
                           c2=2.0 * (d0 + d1) - 4.0 * dq, dq2=grid.dq**2)
 
 

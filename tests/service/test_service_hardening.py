@@ -144,7 +144,7 @@ def test_a_server_of_several_workers_is_ready_when_every_worker_is(model_path, t
     """``serve`` yields once each worker has loaded its resources (a load run that starts
     earlier sends every keep-alive connection to the first worker): each logged it, and
     readiness on fresh connections, whichever worker takes them, is never 503."""
-    from service.localserver import LOADED
+    from service.resources import LOADED
 
     log = tmp_path / "server.log"
     with serve(model_path, workers=2, log=log) as (url, _):
