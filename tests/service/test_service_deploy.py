@@ -125,6 +125,19 @@ def _in_parallel(url, bodies, timeout=90.0):
         return list(pool.map(post, bodies))
 
 
+def _wait_computing(replica, timeout=20.0):
+    """Returns once the replica handles a request besides the /metrics call asking it."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        metrics = httpx.get(f"{replica}/metrics", timeout=5).text
+        line = next(line for line in metrics.splitlines()
+                    if line.startswith("gesto_in_flight_requests"))
+        if float(line.split()[-1]) > 1:
+            return
+        time.sleep(0.005)
+    raise AssertionError(f"{replica} took no request in {timeout} s")
+
+
 @needs_nginx
 def test_killing_a_replica_mid_request_fails_no_request(model_path, tmp_path):
     """Requests in flight on a replica that dies are retried on the other (nginx `error`)."""
@@ -138,10 +151,12 @@ def test_killing_a_replica_mid_request_fails_no_request(model_path, tmp_path):
             assert httpx.get(f"{url}/metrics", timeout=10).status_code == 404
             assert httpx.get(f"{url}/docs", timeout=10).status_code == 404
             assert httpx.get(f"{url}/openapi.json", timeout=10).status_code == 200
-            body = {**HEAVY, "repetitions": 10}
             with ThreadPoolExecutor(1) as pool:
-                answers = pool.submit(_in_parallel, url, [body] * 6)
-                time.sleep(0.5)  # every request admitted, some running on the first replica
+                answers = pool.submit(_in_parallel, url, [HEAVY] * 6)
+                # Killed while it computes, before any of its answers can have begun (one
+                # takes 0.27 s alone): a response already being sent cannot be retried by any
+                # balancer, since the client has its headers. A fixed sleep once hit that.
+                _wait_computing(f"http://127.0.0.1:{ports[0]}")
                 first.send_signal(signal.SIGKILL)
                 results = answers.result()
             assert [r.status_code for r, _ in results] == [200] * 6
