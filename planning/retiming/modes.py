@@ -14,15 +14,18 @@ reach at each point of the path: where the planned speed touches it, the limits 
 
 Limits hold between the grid's nodes too, at every instant: ``usage.dense_usage`` finds the
 exact largest use over every interval. ``closest`` and ``time_optimal`` solve against
-limits tightened by 0.1% (``FIRST_FACTOR``), and further by the overshoot between nodes they
-measure if that is not enough (``Retiming.limit_factor``). The overshoot shrinks only about
-fourfold per tightening, so a motion still over a limit after ``TIGHTENING_ROUNDS`` solves
-(9 of 1440 retimings of random target paths, by 1e-6 to 1e-2) is slowed, outside its rests,
-by the time factor its measured use gives (``Retiming.stretch``), which brings it within
-every limit in one step: acceleration use scales with b and velocity use with its square
-root. ``scaled`` takes its factor from the dense use, and ``exact`` rejects a profile that
-passes a limit anywhere. The desired motion starts and ends at rest (``profile.rescale``
-brings it there), so no mode depends on the control rate except through the sampling itself.
+limits tightened by 0.1% (``FIRST_FACTOR``). Where that is not enough, the two nodes of each
+interval the motion still overshoots are held lower, by the square of its overshoot, and no
+other node (``Retiming.node_factors``). Tightening every node alike slowed the whole motion
+for one sharp bend of the joint path (where the IK runs a joint into its limit): on random
+iCub target paths its motions took 13% longer in total. A motion still over a limit after
+``TIGHTENING_ROUNDS`` solves (6 of 2160 retimings of random target paths,
+``bench/limits_bench.py``) is slowed, outside its rests, by the time factor its measured use
+gives (``Retiming.stretch``), which brings it within every limit in one step: acceleration
+use scales with b and velocity use with its square root. ``scaled`` takes its factor from the
+dense use, and ``exact`` rejects a profile that passes a limit anywhere. The desired motion
+starts and ends at rest (``profile.rescale`` brings it there), so no mode depends on the
+control rate except through the sampling itself.
 """
 
 from __future__ import annotations
@@ -61,6 +64,7 @@ from planning.retiming.usage import (
 )
 from planning.trajectory import JointTrajectory, check_control_rate, sample_trajectory
 from robots import cancellation
+from robots.arrays import frozen as _frozen
 
 MODES = ("closest", "time_optimal", "scaled", "exact")
 LIMIT_TOLERANCE = 1e-6  # relative: limit use up to 1 + this counts as within the limits
@@ -91,8 +95,9 @@ class Retiming:
     ``parametrization`` is s(t) on the grid (nodes, b = sdot^2, node times); ``envelope`` the
     TOPP-RA sdot_max(s); ``time_scale`` the slow-down factor of ``scaled`` (1 otherwise);
     ``grid`` and ``desired`` the grid and the desired motion on it; ``bindings`` where a joint
-    runs at a limit; ``limit_factor`` the fraction of the limits the solve was held to (1, or a
-    hair less where the motion would pass a limit between nodes); ``stretch`` the uniform
+    runs at a limit; ``node_factors`` the fraction of the limits the solve held each node to,
+    (N,) (1 without a solve; ``FIRST_FACTOR``, or less around an interval where the motion
+    would pass a limit between nodes), and ``limit_factor`` the smallest; ``stretch`` the uniform
     slow-down [time factor] of the last tightened solve that brought it within the limits when
     the tightening did not (1: none needed); ``timings`` seconds spent per step (grid,
     envelope, solve, sampling).
@@ -108,7 +113,7 @@ class Retiming:
     time_scale: float
     bindings: tuple[Binding, ...]
     qp_rounds: int
-    limit_factor: float = 1.0
+    node_factors: np.ndarray | None = None
     stretch: float = 1.0
     # Robots with jerk limits (``jerk.py``): the uniform slow-down that brought the jerk
     # within them (1: none needed), and the jerk's peak over its limit per joint.
@@ -119,6 +124,11 @@ class Retiming:
     @property
     def duration(self) -> float:
         return self.parametrization.duration
+
+    @property
+    def limit_factor(self) -> float:
+        """The smallest fraction of the limits the solve held a node to (1 when none)."""
+        return 1.0 if self.node_factors is None else float(self.node_factors.min())
 
 
 def check_mode(mode) -> str:
@@ -166,7 +176,8 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
 
     inner = interior_points(path, grid)  # every limit check of this retiming shares them
     wanted_use = dense_usage(path, grid, wanted.b, v_max, a_max, inner)
-    scale, rounds, dwell, factor, stretch = 1.0, 0, wanted.dwell, 1.0, 1.0
+    scale, rounds, dwell, stretch = 1.0, 0, wanted.dwell, 1.0
+    factors = np.ones(grid.size)
     if mode == "exact":
         check_exact(wanted_use, parametrize(grid.s, wanted.b, dwell), grid,
                     path.joint_names, v_max, a_max, FEASIBLE)
@@ -180,19 +191,21 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
         # The desired motion is feasible: it is closest's answer (its objective is 0 there).
         b, status = wanted.b, RetimeStatus.UNCHANGED
     else:
-        def solve(k: float) -> tuple[np.ndarray, int]:
+        v_held, a_held = FIRST_FACTOR * v_max, FIRST_FACTOR * a_max
+
+        def solve(k: np.ndarray) -> tuple[np.ndarray, int]:
+            tightened = bool(np.any(k < FIRST_FACTOR))
+            held = grid.held(k / FIRST_FACTOR) if tightened else grid
             if mode == "time_optimal":
-                plain = (fastest if k == FIRST_FACTOR
-                         else time_optimal(path, grid, k * v_max, k * a_max))
-                return plain, 0
+                return (time_optimal(path, held, v_held, a_held) if tightened else fastest), 0
             if weight == 0.0:  # the pointwise-largest feasible b under the desired one
-                return time_optimal(path, grid, k * v_max, k * a_max, cap=wanted.b), 0
-            problem = build_closest(grid, wanted.b, VelocityLimit(k * v_max).bounds(grid),
-                                    AccelerationLimit(k * a_max).rows(grid), weight)
+                return time_optimal(path, held, v_held, a_held, cap=wanted.b), 0
+            problem = build_closest(grid, wanted.b, VelocityLimit(v_held).bounds(held),
+                                    AccelerationLimit(a_held).rows(held), weight)
             solution = solve_closest(problem, fastest)
             return solution.b, solution.rounds
 
-        b, rounds, factor, stretch = _within_limits(solve, path, grid, v_max, a_max, inner)
+        b, rounds, factors, stretch = _within_limits(solve, path, grid, v_max, a_max, inner)
         if mode == "time_optimal":
             dwell, status = None, RetimeStatus.TIME_OPTIMAL
         else:
@@ -215,27 +228,29 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
     # Where a joint runs at a limit, against the limits the solve was held to (before any
     # slow-down for jerk, which leaves every joint below them).
     # (A stretch by c slows velocities by c and accelerations by c^2.)
-    usage = limit_usage(grid, parametrization.b * jerk_scale**2,
-                        VelocityLimit(factor / stretch * v_max),
-                        AccelerationLimit(factor / stretch**2 * a_max).rows(grid))
+    held = grid.held(factors)
+    usage = limit_usage(held, parametrization.b * jerk_scale**2,
+                        VelocityLimit(v_max / stretch),
+                        AccelerationLimit(a_max / stretch**2).rows(held))
     found = bindings(usage, parametrization.departure, path.joint_names)
     return Retiming(mode=mode, status=status, trajectory=trajectory,
                     parametrization=parametrization, envelope=envelope, grid=grid,
                     desired=wanted, time_scale=scale, bindings=found, qp_rounds=rounds,
-                    limit_factor=factor, stretch=stretch, jerk_scale=jerk_scale,
+                    node_factors=_frozen(factors), stretch=stretch, jerk_scale=jerk_scale,
                     jerk_usage=jerk_use,
                     timings=MappingProxyType(timings))
 
 
 def _within_limits(solve, path: JointPath, grid: PathGrid, v_max: np.ndarray,
                    a_max: np.ndarray, inner: InteriorPoints
-                   ) -> tuple[np.ndarray, int, float, float]:
-    """``solve(k)`` (b on the grid within k times the limits, and its QP rounds) for the
-    first k from ``FIRST_FACTOR`` down whose answer stays within the limits between nodes as
-    well: each round tightens k by the overshoot the last answer showed. Returns b, the QP
-    rounds, k and the stretch: when ``TIGHTENING_ROUNDS`` solves still overshoot, the last
+                   ) -> tuple[np.ndarray, int, np.ndarray, float]:
+    """``solve(k)`` (b on the grid within k_i times the limits at node i, and its QP rounds)
+    for the first k from ``FIRST_FACTOR`` down whose answer stays within the limits between
+    nodes as well: each round tightens the two nodes of every interval the last answer
+    overshot, by the square of that interval's overshoot, and no other node. Returns b, the QP
+    rounds, k (N,) and the stretch: when ``TIGHTENING_ROUNDS`` solves still overshoot, the last
     answer slowed uniformly (b divided by the stretch squared) until it fits."""
-    k, rounds = FIRST_FACTOR, 0
+    k, rounds = np.full(grid.size, FIRST_FACTOR), 0
     for _ in range(TIGHTENING_ROUNDS):
         cancellation.check()
         b, qp = solve(k)
@@ -243,7 +258,14 @@ def _within_limits(solve, path: JointPath, grid: PathGrid, v_max: np.ndarray,
         use = dense_usage(path, grid, b, v_max, a_max, inner)
         if use.worst <= FEASIBLE:
             return b, rounds, k, 1.0
-        held, k = k, k / (use.worst * (1.0 + 1e-6))
+        # Only the two nodes of each interval still over a limit are tightened, by the square
+        # of its overshoot u: with its nodes held u times lower, the interval's use falls by
+        # less than u, as its untightened neighbours still pull it along (chosen on random
+        # target paths of seed 1, against u and against a wider neighbourhood: as short
+        # motions, and fewer left for the stretch below). The rest keeps its limits.
+        over = np.where(use.intervals > FEASIBLE, use.intervals**2 * (1.0 + 1e-6), 1.0)
+        held = k
+        k = k / np.maximum(np.concatenate([over, [1.0]]), np.concatenate([[1.0], over]))
     # Acceleration use is linear in b and velocity use goes with its square root, so dividing
     # b by the larger of the two overshoots (velocity's squared) brings both to 1 or under.
     squared = max(float(use.acceleration.max()), float(use.velocity.max()) ** 2)

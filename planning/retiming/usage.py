@@ -52,10 +52,17 @@ class DenseUsage:
     velocity: np.ndarray
     acceleration: np.ndarray
     _locate: Callable[[], tuple[np.ndarray, np.ndarray]] = field(repr=False, compare=False)
+    _per_interval: Callable[[], np.ndarray] = field(repr=False, compare=False)
 
     @property
     def worst(self) -> float:
         return float(max(self.velocity.max(), self.acceleration.max()))
+
+    @functools.cached_property
+    def intervals(self) -> np.ndarray:
+        """The largest use of any limit by any joint over each interval, its ends included,
+        shape (N - 1,) (computed when asked: only a motion over a limit needs it)."""
+        return self._per_interval()
 
     @functools.cached_property
     def _located(self) -> tuple[np.ndarray, np.ndarray]:
@@ -129,8 +136,18 @@ def dense_usage(path, grid: PathGrid, b: np.ndarray, velocity: np.ndarray,
     def locate() -> tuple[np.ndarray, np.ndarray]:
         return (_where(rv, s, step, s.size, roots), _where(ra, s, step, 0, (0.0, 1.0, vertex)))
 
+    def per_interval() -> np.ndarray:
+        # Rows: velocity2 has the N nodes, then one block of N - 1 per root; qdd one block of
+        # N - 1 per point (start, end, vertex).
+        nodes, inside = velocity2[:s.size], velocity2[s.size:].reshape(2, step.size, -1)
+        squared = np.maximum(np.maximum(nodes[:-1], nodes[1:]), inside.max(axis=0))
+        speed = np.sqrt(squared) / velocity
+        return np.maximum(speed.max(axis=1),
+                          (qdd.reshape(3, step.size, -1).max(axis=0) / acceleration).max(axis=1))
+
     return DenseUsage(velocity=np.sqrt(velocity2[rv, columns]) / velocity,
-                      acceleration=qdd[ra, columns] / acceleration, _locate=locate)
+                      acceleration=qdd[ra, columns] / acceleration, _locate=locate,
+                      _per_interval=per_interval)
 
 
 def _inside(f: np.ndarray) -> np.ndarray:

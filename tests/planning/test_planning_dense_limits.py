@@ -1,12 +1,13 @@
 """Limits between the grid's nodes: the dense check finds the acceleration's true maximum in
-every interval, and a motion that the tightened solves leave over a limit is slowed until it
-fits instead of failing.
+every interval, the tightening holds only the nodes around an overshoot, and a motion that
+the tightened solves leave over a limit is slowed until it fits instead of failing.
 
 The five target paths below are from ``bench/goals_bench.py``'s random starts (seed 0, 0.5 m
-from the hand, the experiment's profiles): before, each failed with ``RetimingFailed`` ("still
-uses 1.0000x of a joint limit between grid nodes after 4 tightened solves"), and on the last
-iCub one the acceleration at a control tick passed its limit by 2.3e-4, between the points the
-check looked at.
+from the hand, the experiment's profiles): until 2026-12-18 each failed with ``RetimingFailed``
+("still uses 1.0000x of a joint limit between grid nodes after 4 tightened solves"), and on
+the last iCub one the acceleration at a control tick passed its limit by 2.3e-4, between the
+points the check looked at. Then the stretch made them fit; now the tightening of the nodes
+around each overshoot does, and the stretch is left for motions it does not bring within.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import robots
 from planning import joint_path, retime
 from planning.cartesian import line_to
 from planning.profile import rescale
-from planning.retiming import build_grid, dense_usage, modes
+from planning.retiming import build_grid, dense_usage, modes, parametrize
 
 STRETCHED = {
     "baxter-NC1": ("baxter", "not_careful", 0,
@@ -70,11 +71,13 @@ def _case(key: str):
 
 
 @pytest.mark.parametrize("key", list(STRETCHED))
-def test_a_motion_the_tightening_leaves_over_a_limit_is_stretched_to_fit(key):
+def test_a_motion_the_tightening_leaves_over_a_limit_is_stretched_to_fit(key, monkeypatch):
+    """With a single solve allowed, each of these overshoots between nodes; the stretch then
+    slows it uniformly until it fits (with the four rounds it is not needed: below)."""
     case, profile = _case(key)
+    monkeypatch.setattr(modes, "TIGHTENING_ROUNDS", 1)
     result = check_plan(case, profile, "closest")  # finite differences within the limits
-    assert result.stretch > 1.0, "the case no longer needs the stretch: pick another"
-    assert result.stretch < 1.01
+    assert 1.0 < result.stretch < 1.25
     assert result.bindings, "the stretched motion runs at a limit: its spans are reported"
     use = dense_usage(case.joints, result.grid, result.parametrization.b,
                       np.asarray(case.robot.limits.velocity),
@@ -82,19 +85,28 @@ def test_a_motion_the_tightening_leaves_over_a_limit_is_stretched_to_fit(key):
     assert use.worst <= 1.0 + modes.LIMIT_TOLERANCE
 
 
-def test_without_the_stretch_the_tightening_alone_would_not_fit(monkeypatch):
-    """The stretch is what makes these fit: with more tightening rounds instead, the same case
-    needs about ten solves."""
-    case, profile = _case("baxter-C2")
-    desired = rescale(profile, case.path.length)
-    monkeypatch.setattr(modes, "TIGHTENING_ROUNDS", 20)
-    slow = retime(case.joints, desired, "closest")
-    assert slow.stretch == 1.0
-    monkeypatch.setattr(modes, "TIGHTENING_ROUNDS", 4)
-    fast = retime(case.joints, desired, "closest")
-    assert fast.stretch > 1.0
-    # Both fit; the stretched one is the slower by less than its stretch.
-    assert fast.duration == pytest.approx(slow.duration, rel=0.01)
+@pytest.mark.parametrize("key", list(STRETCHED))
+def test_the_tightening_holds_only_the_nodes_around_an_overshoot(key):
+    """The nodes of an interval the motion overshoots are held lower, and no others: the
+    answer is TOPP-RA's under those per-node limits (an independent toppra set-up), shorter
+    than holding every node to the lowest of them (which the tightening did until
+    2026-12-18), and within the limits everywhere without a stretch."""
+    from test_planning_retime import _toppra
+
+    case, profile = _case(key)
+    assert check_plan(case, profile, "closest").stretch == 1.0
+    result = retime(case.joints, rescale(profile, case.path.length), "time_optimal")
+    k = result.node_factors
+    assert result.stretch == 1.0
+    assert k.min() < modes.FIRST_FACTOR and np.mean(k < modes.FIRST_FACTOR) <= 0.15
+    b = result.parametrization.b * result.jerk_scale**2  # before the slow-down for jerk
+    assert np.abs(b - _toppra(case, result.grid, factors=k)).max() <= 1e-9 * b.max()
+    uniform = _toppra(case, result.grid, factors=np.full(k.size, k.min()))
+    # Faster or as fast at nearly every node: with limits at both ends of every interval
+    # (toppra's interpolation scheme) the fastest motion is not the pointwise largest, and
+    # a node or two just past a tightened stretch can come out a few percent slower.
+    assert np.mean(b >= uniform * (1.0 - 1e-9)) >= 0.95
+    assert parametrize(result.grid.s, b).duration < parametrize(result.grid.s, uniform).duration
 
 
 @pytest.mark.parametrize("key", ["icub-NC2", "icub-NC1", "baxter-NC1"])

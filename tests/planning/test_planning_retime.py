@@ -13,7 +13,7 @@ from planning_cases import STYLES, check_jerk_slowdown, lognormal, minimum_jerk
 
 from planning import RetimeStatus, plan, retime
 from planning.errors import InfeasibleProfile
-from planning.retiming import build_closest, solve_closest
+from planning.retiming import build_closest, modes, solve_closest
 from planning.retiming.constraints import AccelerationLimit, VelocityLimit
 from planning.retiming.grid import build_grid
 from planning.retiming.parametrization import parametrize
@@ -155,28 +155,64 @@ def test_closest_without_jerk_is_toppra_under_the_desired_speed(case):
             return None, None, None, None, None, None, np.column_stack([np.zeros_like(cap),
                                                                         cap])
 
-    b = _toppra(case, grid, extra=[DesiredSpeedCap()], factor=result.limit_factor)
+    b = _toppra(case, grid, extra=[DesiredSpeedCap()], factors=result.node_factors)
     # On robots with jerk limits, before the uniform slow-down for jerk (jerk.py).
     unslowed = result.parametrization.b * result.jerk_scale**2
     assert np.abs(unslowed - b).max() <= 1e-9 * cap.max()
-    assert LIMIT_FACTOR_RANGE[0] <= result.limit_factor <= LIMIT_FACTOR_RANGE[1]
+    _check_factors(result)
 
 
-# The solves' limit factor: 0.999 (modes.FIRST_FACTOR), a hair less where a path's motion
-# overshoots between nodes (at most 0.3% on the Baxter and iCub lines, 0.5% on the Panda's
-# 0.62 m oblique one).
-LIMIT_FACTOR_RANGE = (0.994, 0.999)
+def _check_factors(result):
+    """The solves hold the nodes to 0.999 of the limits (modes.FIRST_FACTOR), and a few nodes
+    a hair lower: the two ends of an interval where the motion would still pass a limit
+    between them (by at most 0.3% on the Baxter and iCub lines, 0.6% on the Panda's 0.62 m
+    oblique one)."""
+    k = result.node_factors
+    assert k.shape == result.grid.s.shape
+    assert LIMIT_FACTOR_RANGE[0] <= k.min() and k.max() == modes.FIRST_FACTOR
+    assert np.mean(k < modes.FIRST_FACTOR) <= 0.2, "tightened only around an overshoot"
 
 
-def _toppra(case, grid, extra=(), factor=1.0):
-    """An independent TOPP-RA set-up on the same grid, with the limits times ``factor``."""
+LIMIT_FACTOR_RANGE = (0.993, 0.999)
+
+
+class _PerNodeAcceleration(toppra.constraint.LinearConstraint):
+    """Joint acceleration limits times ``factors[i]`` at node i, in toppra's canonical form
+    with a per-node F and g (not identical; toppra has no varying acceleration limit), at
+    both ends of every interval as toppra's own constraint does."""
+
+    def __init__(self, acceleration, factors):
+        super().__init__()
+        self.identical = False
+        self.dof, self.limit = acceleration.size, np.asarray(factors)[:, None] * acceleration
+
+    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+        dq, ddq = path(gridpoints, 1), path(gridpoints, 2)
+        F = np.tile(np.vstack([np.eye(self.dof), -np.eye(self.dof)]), (len(gridpoints), 1, 1))
+        return toppra.constraint.canlinear_colloc_to_interpolate(
+            dq, ddq, np.zeros_like(dq), F, np.hstack([self.limit, self.limit]), None, None,
+            gridpoints, identical=False)
+
+
+def _constraints(case, grid, factors):
+    """toppra's joint limits, times ``factors[i]`` at node i when given: a set-up independent
+    of the code's, which scales q' and q'' at the nodes instead."""
     limits = case.robot.limits
-    v, a = factor * limits.velocity, factor * limits.acceleration
-    constraints = [toppra.constraint.JointVelocityConstraint(np.column_stack([-v, v])),
-                   toppra.constraint.JointAccelerationConstraint(np.column_stack([-a, a])),
-                   *extra]
-    instance = toppra.algorithm.TOPPRA(constraints, case.joints, gridpoints=np.array(grid.s),
-                                       solver_wrapper="seidel")
+    v, a = np.asarray(limits.velocity), np.asarray(limits.acceleration)
+    if factors is None:
+        return [toppra.constraint.JointVelocityConstraint(np.column_stack([-v, v])),
+                toppra.constraint.JointAccelerationConstraint(np.column_stack([-a, a]))]
+    s, k = np.array(grid.s), np.asarray(factors)
+    return [toppra.constraint.JointVelocityConstraintVarying(
+                lambda at: np.interp(at, s, k) * np.column_stack([-v, v])),
+            _PerNodeAcceleration(a, k)]
+
+
+def _toppra(case, grid, extra=(), factors=None):
+    """An independent TOPP-RA set-up on the same grid, with the limits times ``factors`` (one
+    per node) when given."""
+    instance = toppra.algorithm.TOPPRA([*_constraints(case, grid, factors), *extra], case.joints,
+                                       gridpoints=np.array(grid.s), solver_wrapper="seidel")
     _, sd, _ = instance.compute_parameterization(0.0, 0.0)
     return sd**2
 
@@ -184,25 +220,22 @@ def _toppra(case, grid, extra=(), factor=1.0):
 @pytest.mark.parametrize("style", STYLES)
 def test_time_optimal_matches_a_direct_toppra_computation(case, style):
     result = retime(case.joints, case.desired(case.profile(style)), "time_optimal")
-    # The limits are tightened by 0.1% (modes.FIRST_FACTOR), and a hair more only where the
-    # fastest motion on the nodes would still pass a limit between them.
-    k = result.limit_factor
-    assert LIMIT_FACTOR_RANGE[0] <= k <= LIMIT_FACTOR_RANGE[1]
-    b = _toppra(case, result.grid, factor=k)
+    # The limits are tightened by 0.1% (modes.FIRST_FACTOR), and a hair more only around
+    # where the fastest motion on the nodes would still pass a limit between them.
+    _check_factors(result)
+    b = _toppra(case, result.grid, factors=result.node_factors)
     assert result.status is RetimeStatus.TIME_OPTIMAL
     js = result.jerk_scale  # robots with jerk limits: then slowed uniformly for jerk
     assert np.abs(result.parametrization.b * js**2 - b).max() <= 1e-9 * b.max()
     # toppra's own constant-acceleration trajectory takes the same time.
-    limits = case.robot.limits
-    v, a = k * limits.velocity, k * limits.acceleration
     instance = toppra.algorithm.TOPPRA(
-        [toppra.constraint.JointVelocityConstraint(np.column_stack([-v, v])),
-         toppra.constraint.JointAccelerationConstraint(np.column_stack([-a, a]))],
-        case.joints, gridpoints=np.array(result.grid.s), solver_wrapper="seidel",
+        _constraints(case, result.grid, result.node_factors), case.joints,
+        gridpoints=np.array(result.grid.s), solver_wrapper="seidel",
         parametrizer="ParametrizeConstAccel")
     trajectory = instance.compute_trajectory(0.0, 0.0)
     assert result.duration == pytest.approx(js * trajectory.duration, rel=1e-6)
-    # The envelope is computed at FIRST_FACTOR, the answer at k (as low as 0.995 on Panda).
+    # The envelope is computed at FIRST_FACTOR, the answer a hair lower at a few nodes.
+    k = result.limit_factor
     assert result.envelope.duration == pytest.approx(result.duration / js, rel=1 - k + 1e-3)
     assert result.envelope.duration <= result.duration
 
