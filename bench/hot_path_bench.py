@@ -5,6 +5,7 @@ U is toppra's own ``TOPPRA(...).compute_parameterization(0, 0)`` on the same joi
 joint velocity and acceleration constraints on 101 grid points, the path's spline built
 beforehand. Medians over Baxter and iCub x three planes x both styles (the issue's set; the
 Panda and UR5e are printed beside them), each case timed ``--repeat`` times, best kept.
+``rollout`` is the part of ``validation`` spent in MuJoCo's own ``mujoco.rollout`` call.
 
     .venv/bin/python bench/hot_path_bench.py [--repeat 5] [--robots baxter icub]
 """
@@ -68,15 +69,29 @@ def case_times(robot, plane: str, style: str, sampler, classify, repeat: int) ->
         "plan": best(lambda: plan(robot, plane, profile), repeat),
         "ik": best(lambda: joint_path(robot, path), repeat),
         "closest": best(lambda: retime(joints, desired, "closest"), repeat),
-        "validation": best(lambda: validate(robot, desired, retiming.trajectory, 1, 0,
+        **validation_times(lambda: validate(robot, desired, retiming.trajectory, 1, 0,
                                             classifier=classify, style=style), repeat),
         "sample": best(lambda: sampler.sample(style, 1, 0), repeat),
     }
 
 
+def validation_times(run, repeat: int) -> dict:
+    """The best validation, and the best time of MuJoCo's roll-out inside it (the physics
+    alone, ``Execution.wall_time``): what no Python around it can save."""
+    totals, physics = [], []
+    for _ in range(repeat):
+        started = time.perf_counter()
+        result = run()
+        totals.append(time.perf_counter() - started)
+        physics.append(result.executions[0].wall_time)
+    return {"validation": min(totals), "rollout": min(physics)}
+
+
 U_REPEAT = 15
+# None: no target of its own (``rollout`` is part of ``validation``; ``sample`` is in ms).
 TARGETS = {"request": 2.5, "plan": 1.2, "ik": 0.4, "closest": 0.6, "validation": 1.0,
-           "sample": None}
+           "rollout": None, "sample": None}
+TARGET_TEXT = {"rollout": "(in valid.)", "sample": "<= 1 ms"}
 
 
 def main() -> None:
@@ -116,7 +131,8 @@ def main() -> None:
             cells.append(f"{median:9.2f}U")
         print(f"{label:<28} {'':>7} " + " ".join(cells))
     print("targets                              " + " ".join(
-        f"{'<= ' + str(TARGETS[s]) + 'U' if TARGETS[s] else '<= 1 ms':>10}" for s in stages))
+        f"{'<= ' + str(TARGETS[s]) + 'U' if TARGETS[s] else TARGET_TEXT[s]:>10}"
+        for s in stages))
     sample = statistics.median(best(lambda s=s: sampler.sample(s, 1, 0), args.repeat)
                                for s in ("careful", "not_careful"))
     print(f"sampling one profile: {sample * 1000:.2f} ms")
