@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dposv as _lapack_posv
+from scipy.linalg.lapack import dpotrs as _lapack_potrs
 from toppra import SplineInterpolator
 from toppra.interpolator import AbstractGeometricPath
 
@@ -46,10 +47,10 @@ MAX_JOINT_STEP = 0.25  # [rad] between neighbouring grid points (1 cm apart): mo
 LIMIT_MARGIN = 2e-3  # [rad]
 
 
-def _posv(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, int]:
-    # dposv overwrites nothing it is not given (overwrite flags off) and returns (c, x, info).
-    _, x, info = _lapack_posv(a, b)
-    return x, info
+def _posv(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    # dposv overwrites nothing it is not given (overwrite flags off) and returns (c, x, info):
+    # the Cholesky factor, the solution and LAPACK's status.
+    return _lapack_posv(a, b)
 
 
 @dataclass(frozen=True)
@@ -210,11 +211,17 @@ def _dls_step(jac, error, secondary) -> np.ndarray:
     normal = jac @ jac.T
     normal += _DAMPING_EYE[jac.shape[0]]  # the task: 6-D pose or 3-D position
     rhs = error if secondary is None else error - jac @ secondary
-    x, info = _posv(normal, rhs)
+    factor, x, info = _posv(normal, rhs)
     if info != 0:  # not positive definite: cannot happen with damping > 0, but be safe
-        x = np.linalg.solve(normal, rhs)
-    step = jac.T @ x
-    return step if secondary is None else step + secondary
+        return jac.T @ np.linalg.solve(normal, rhs) + (0.0 if secondary is None else secondary)
+    if secondary is None:
+        return jac.T @ x
+    # The damping leaks DAMPING (J J^T + DAMPING)^-1 J secondary of the null-space motion into
+    # the task, 1e-5 to 2e-5 m on the paper's lines: one refinement with the same factor
+    # squares that leak away, so the step lands on the path and the node converges after one
+    # more evaluation instead of two.
+    x += _lapack_potrs(factor, DAMPING * x)[0]
+    return jac.T @ x + secondary
 
 
 class JointPath(AbstractGeometricPath):

@@ -111,9 +111,10 @@ def test_the_tightening_holds_only_the_nodes_around_an_overshoot(key):
 
 @pytest.mark.parametrize("key", ["icub-NC2", "icub-NC1", "baxter-NC1"])
 def test_dense_use_is_the_maximum_over_every_interval(key):
-    """Against a fine sampling of every interval (401 points): the dense acceleration use is
-    the maximum to 1e-6, and the velocity's to 1e-7, where the nodes and three interior points
-    of every interval (what the check used to look at) fall short of the acceleration's."""
+    """Against a fine sampling of every interval (401 points): the dense acceleration and
+    velocity use are the maximum to 1e-6 (never below the sampled one), where the nodes and
+    three interior points of every interval (what the check used to look at) fall short of
+    the acceleration's."""
     case, profile = _case(key)
     result = retime(case.joints, rescale(profile, case.path.length), "closest")
     grid, b = result.grid, result.parametrization.b
@@ -130,7 +131,8 @@ def test_dense_use_is_the_maximum_over_every_interval(key):
     assert np.all(use.acceleration >= fine - 1e-12)  # the vertex is the exact maximum
     qd = np.abs(case.joints(s, 1)) * np.sqrt(b_fine)[:, None]
     fine_velocity = (qd / np.asarray(case.robot.limits.velocity)).max(axis=0)
-    assert np.abs(use.velocity - fine_velocity).max() <= 1e-7
+    assert np.all(use.velocity >= fine_velocity - 1e-12)  # the roots are the exact maximum
+    assert np.abs(use.velocity - fine_velocity).max() <= 1e-6  # the sampling's own shortfall
 
     points = [0.0, 0.25, 0.5, 0.75, 1.0]  # where the check used to look
     on = np.isin(np.round(fraction, 12), np.round(points, 12))

@@ -32,7 +32,9 @@ def _limiter_change(positions: np.ndarray) -> float:
 
 @pytest.mark.parametrize("mode", ["time_optimal", "closest", "scaled"])
 def test_the_rate_limiter_passes_every_plan_unchanged(mode):
-    fast = minimum_jerk(0.5)  # far beyond the arm: every mode must cut or slow it
+    # Far beyond the arm: every mode must cut or slow it (at 0.5 s, closest's plan without
+    # the jerk step happens to pass the limiter within 1e-8 once the IK's posture changed).
+    fast = minimum_jerk(0.3)
     result = plan("panda", "frontal", fast, mode=mode, control_rate=1000.0)
     positions = np.asarray(result.trajectory.positions)
     held = np.vstack([positions[-1:]] * 50)  # the controller holds the last point
