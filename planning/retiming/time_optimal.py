@@ -198,32 +198,37 @@ def _time_optimal(path: JointPath, grid: PathGrid, velocity: np.ndarray,
 def parametrize_from_rest(solver) -> tuple[np.ndarray | None, ParameterizationReturnCode]:
     """``TOPPRA(...).compute_parameterization(0, 0)``'s sdot on the nodes and return code, on
     toppra's own seidel ``solver`` wrapper: the same solver calls with the same arguments in
-    the same order, so the same answer to the bit (a test checks), without the per-node
-    Python around them (array allocations, NaN checks on arrays, debug logging), which is
-    three quarters of toppra's time on these grids.
+    the same order, but one, without the per-node Python around them (array allocations, NaN
+    checks on arrays, debug logging), which is three quarters of toppra's time on these
+    grids. The same answer as toppra's, to the bit on every robot's lines with and without a
+    cap (a test checks), and in general to round-off (below).
 
     Backward, the controllable sets K_i = [lo_i, hi_i] of b = sdot^2 from rest at the end;
     forward, from rest, the largest path acceleration that keeps the next b controllable,
     with toppra's margins (``TINY``, 0.9999) and its retries when a step is infeasible.
+
+    The call left out is the backward LP for lo_i, which is 0 for the constraints this
+    module builds: joint velocity and acceleration limits and a cap b <= cap with cap >= 0
+    all admit rest (b = 0, no path acceleration, nothing used), so by induction from
+    K_N = {0} every K_i contains 0 and its lowest point is 0. toppra's LP returns that 0 up
+    to round-off (at most 2.3e-16 above it on every robot's lines and random target paths);
+    skipping it saves a third of the backward pass, 12% of a ``closest`` retiming.
     """
     solve = solver.solve_stagewise_optim
     n = solver.get_no_stages()
     nan = math.nan
-    lower, upper = np.zeros(n + 1), np.zeros(n + 1)
+    upper = np.zeros(n + 1)  # hi_i; every lo_i is 0 (see above)
     g_upper = np.zeros(solver.get_no_vars())
     g_upper[0], g_upper[1] = 1e-9, -1.0
-    g_lower = -g_upper
     solver.setup_solver()
-    below, above = 0.0, 0.0  # K_N: rest at the end
+    above = 0.0  # K_N: rest at the end
     for i in range(n - 1, -1, -1):
-        highest = solve(i, None, g_upper, nan, nan, below, above)[1]
-        lowest = solve(i, None, g_lower, nan, nan, below, above)[1]
-        below, above = (0.0 if lowest < 0.0 else lowest), highest
-        if math.isnan(below) or math.isnan(above):
+        above = solve(i, None, g_upper, nan, nan, 0.0, above)[1]
+        if math.isnan(above):
             return None, ParameterizationReturnCode.FailUncontrollable
-        lower[i], upper[i] = below, above
+        upper[i] = above
     solver.close_solver()
-    if lower[0] > SMALL or upper[0] + SMALL < 0.0:  # rest at the start is not controllable
+    if upper[0] + SMALL < 0.0:  # rest at the start is not controllable
         return None, ParameterizationReturnCode.FailUncontrollable
 
     deltas = solver.get_deltas()
@@ -234,7 +239,7 @@ def parametrize_from_rest(solver) -> tuple[np.ndarray | None, ParameterizationRe
     i, tries, x = 0, 0, 0.0
     while i < n:
         gradient[0] = -2.0 * deltas[i]
-        u = solve(i, None, gradient, x, x, lower[i + 1], upper[i + 1])[0]
+        u = solve(i, None, gradient, x, x, 0.0, upper[i + 1])[0]
         if math.isnan(u):  # just infeasible by round-off: toppra retries a hair slower
             if tries < MAX_TRIES:
                 x = max(x - TINY, 0.999 * x)
@@ -246,7 +251,7 @@ def parametrize_from_rest(solver) -> tuple[np.ndarray | None, ParameterizationRe
         tries = 0
         following = x + 2.0 * deltas[i] * u
         following = max(following - TINY, 0.9999 * following)
-        x = min(upper[i + 1], max(lower[i + 1], following))
+        x = min(upper[i + 1], max(0.0, following))
         b[i + 1] = x
         i += 1
     solver.close_solver()
