@@ -8,6 +8,7 @@ Panda and UR5e are printed beside them), each case timed ``--repeat`` times, bes
 ``rollout`` is the part of ``validation`` spent in MuJoCo's own ``mujoco.rollout`` call.
 
     .venv/bin/python bench/hot_path_bench.py [--repeat 5] [--robots baxter icub]
+    .venv/bin/python bench/hot_path_bench.py --edges --robots baxter icub
 """
 
 from __future__ import annotations
@@ -87,6 +88,37 @@ def validation_times(run, repeat: int) -> dict:
     return {"validation": min(totals), "rollout": min(physics)}
 
 
+def edge_table(names, repeat: int) -> None:
+    """``closest`` with sampling at 100 Hz, as a ratio to U, on each profile of issue 12's
+    edge table (``tests/planning/test_planning_edges.py``) over the robots' three planes:
+    the median and the largest over the paths, and the profile's planned samples."""
+    import robots
+    from planning import cartesian_path, joint_path, rescale, retime
+    from service.resources import single_threaded_kernels
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "planning"))
+    from test_planning_edges import EDGES
+
+    single_threaded_kernels()
+    paths = []
+    for name in names:
+        robot = robots.get_robot(name)
+        for plane in ("frontal", "sagittal", "oblique"):
+            joints = joint_path(robot, cartesian_path(robot, plane))
+            paths.append((joints, unit(joints, U_REPEAT)))
+    print(f"closest with sampling over {', '.join(names)} x 3 planes, ratio to U (best of "
+          f"{repeat}); target <= 0.6 U")
+    print(f"{'edge profile':<24} {'samples':>8} {'median':>8} {'largest':>8}")
+    for label, make in EDGES.items():
+        profile = make()
+        ratios = []
+        for joints, u in paths:
+            desired = rescale(profile, joints.cartesian.length)
+            ratios.append(best(lambda j=joints, d=desired: retime(j, d, "closest"), repeat) / u)
+        print(f"{label:<24} {desired.speed.size:>8} {statistics.median(ratios):7.2f}U "
+              f"{max(ratios):7.2f}U")
+
+
 U_REPEAT = 15
 # None: no target of its own (``rollout`` is part of ``validation``; ``sample`` is in ms).
 TARGETS = {"request": 2.5, "plan": 1.2, "ik": 0.4, "closest": 0.6, "validation": 1.0,
@@ -98,7 +130,12 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--robots", nargs="+", default=["baxter", "icub", "panda", "ur5e"])
+    parser.add_argument("--edges", action="store_true",
+                        help="instead: closest on every profile of the retiming edge table")
     args = parser.parse_args()
+    if args.edges:
+        edge_table(args.robots, args.repeat)
+        return
 
     import robots
     from generative import CarefulnessClassifier, Sampler
