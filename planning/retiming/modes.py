@@ -19,7 +19,7 @@ interval the motion still overshoots are held lower, by the square of its oversh
 other node (``Retiming.node_factors``). Tightening every node alike slowed the whole motion
 for one sharp bend of the joint path (where the IK runs a joint into its limit): on random
 iCub target paths its motions took 13% longer in total. A motion still over a limit after
-``TIGHTENING_ROUNDS`` solves (6 of 2160 retimings of random target paths,
+``TIGHTENING_ROUNDS`` solves (3 of 2160 retimings of random target paths,
 ``bench/limits_bench.py``) is slowed, outside its rests, by the time factor its measured use
 gives (``Retiming.stretch``), which brings it within every limit in one step: acceleration
 use scales with b and velocity use with its square root. ``scaled`` takes its factor from the
