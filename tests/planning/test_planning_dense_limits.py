@@ -174,3 +174,26 @@ def test_dense_use_never_falls_below_the_use_anywhere_in_an_interval(robot, plan
     # ... and not above it by more than what 201 points can miss.
     assert np.all(use.velocity <= velocity * (1 + 1e-3) + 1e-12)
     assert np.all(use.acceleration <= acceleration * (1 + 1e-3) + 1e-12)
+
+
+@pytest.mark.parametrize("key", list(STRETCHED))
+def test_the_jerk_penalised_qp_tightens_the_same_way(key):
+    """``closest`` with a jerk weight solves CasADi's QP instead of TOPP-RA: its rows come
+    from the same per-node held grid, so it too ends within every limit, at every instant and
+    by its trajectory's own finite differences, with only the nodes around an overshoot held
+    lower."""
+    from test_planning_retime import assert_within_limits
+
+    case, profile = _case(key)
+    result = retime(case.joints, rescale(profile, case.path.length), "closest",
+                    jerk_weight=0.1)
+    assert result.qp_rounds > 0  # the QP, not TOPP-RA, answered
+    # The tightening alone brings it within, except on baxter-C2, whose QP answer needs the
+    # stretch too (by 0.2%).
+    assert result.stretch == 1.0 or (key == "baxter-C2" and result.stretch < 1.01)
+    use = dense_usage(case.joints, result.grid, result.parametrization.b,
+                      np.asarray(case.robot.limits.velocity),
+                      np.asarray(case.robot.limits.acceleration))
+    assert use.worst <= 1.0 + modes.LIMIT_TOLERANCE
+    assert np.mean(result.node_factors < modes.FIRST_FACTOR) <= 0.15
+    assert_within_limits(result.trajectory, case.robot)
