@@ -47,12 +47,6 @@ MAX_JOINT_STEP = 0.25  # [rad] between neighbouring grid points (1 cm apart): mo
 LIMIT_MARGIN = 2e-3  # [rad]
 
 
-def _posv(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
-    # dposv overwrites nothing it is not given (overwrite flags off) and returns (c, x, info):
-    # the Cholesky factor, the solution and LAPACK's status.
-    return _lapack_posv(a, b)
-
-
 @dataclass(frozen=True)
 class IKOptions:
     grid_step: float = GRID_STEP
@@ -211,7 +205,8 @@ def _dls_step(jac, error, secondary) -> np.ndarray:
     normal = jac @ jac.T
     normal += _DAMPING_EYE[jac.shape[0]]  # the task: 6-D pose or 3-D position
     rhs = error if secondary is None else error - jac @ secondary
-    factor, x, info = _posv(normal, rhs)
+    # dposv overwrites nothing it is not given and returns the Cholesky factor, x and status.
+    factor, x, info = _lapack_posv(normal, rhs)
     if info != 0:  # not positive definite: cannot happen with damping > 0, but be safe
         return jac.T @ np.linalg.solve(normal, rhs) + (0.0 if secondary is None else secondary)
     if secondary is None:

@@ -264,7 +264,7 @@ def _within_limits(solve, path: JointPath, grid: PathGrid, v_max: np.ndarray,
         # target paths of seed 1, against u and against a wider neighbourhood: as short
         # motions, and fewer left for the stretch below). The rest keeps its limits.
         over = np.where(use.intervals > FEASIBLE, use.intervals**2 * (1.0 + 1e-6), 1.0)
-        held = k
+        solved = k
         k = k / np.maximum(np.concatenate([over, [1.0]]), np.concatenate([[1.0], over]))
     # Acceleration use is linear in b and velocity use goes with its square root, so dividing
     # b by the larger of the two overshoots (velocity's squared) brings both to 1 or under.
@@ -274,7 +274,7 @@ def _within_limits(solve, path: JointPath, grid: PathGrid, v_max: np.ndarray,
     if not math.isfinite(squared) or worst > FEASIBLE:  # a non-finite use: no slow-down helps
         raise RetimingFailed(f"the retimed motion still uses {use.worst:.6f} of a joint limit "
                              f"between grid nodes after {TIGHTENING_ROUNDS} tightened solves")
-    return stretched, rounds, held, math.sqrt(squared)
+    return stretched, rounds, solved, math.sqrt(squared)
 
 
 def _lap(timings: dict[str, float], name: str, since: float) -> float:

@@ -77,39 +77,20 @@ class _GridPath(AbstractGeometricPath):
         return np.array([self._grid.s[0], self._grid.s[-1]], dtype=float)
 
 
-class _JointVelocity(toppra.constraint.JointVelocityConstraint):
-    """toppra's joint velocity constraint, without the text of its repr: toppra formats every
-    joint's limits with numpy's printer when it builds one, 0.8 ms on iCub's ten joints, and
-    a tightened solve builds one for its own limits (the parameters it hands the solver are
-    toppra's, unchanged)."""
-
-    def _assert_valid_limits(self):
-        if self.vlim.shape[1] != 2 or not np.all(self.vlim[:, 0] < self.vlim[:, 1]):
-            raise ValueError(f"bad velocity limits {self.vlim.tolist()}")
-        self._format_string = f"    Velocity limit: {self.vlim.tolist()}\n"
-
-
-class _JointAcceleration(toppra.constraint.JointAccelerationConstraint):
-    """toppra's joint acceleration constraint (interpolation scheme), built as toppra's
-    ``__init__`` builds it but without formatting its repr (see ``_JointVelocity``)."""
-
-    def __init__(self, alim: np.ndarray):
-        toppra.constraint.LinearConstraint.__init__(self)
-        self.alim = np.array(alim, dtype=float)
-        if np.isnan(self.alim).any() or self.alim.shape[1] != 2:
-            raise ValueError(f"bad acceleration limits {self.alim.tolist()}")
-        self.dof = self.alim.shape[0]
-        self.set_discretization_type(toppra.constraint.DiscretizationType.Interpolation)
-        self._format_string = f"    Acceleration limit: {self.alim.tolist()}\n"
-        self.identical = True
-
-
 @functools.lru_cache(maxsize=32)
 def _constraints(velocity: tuple[float, ...], acceleration: tuple[float, ...]):
-    # The constraint objects depend only on the limits.
+    # The constraint objects depend only on the limits, and building one formats its repr
+    # (0.6 ms on iCub): every solve of a retiming uses the same limits (a tightened node is
+    # held lower on the grid, ``PathGrid.held``), so they are built once per robot.
     v = np.array(velocity)
     a = np.array(acceleration)
-    return _JointVelocity(np.column_stack([-v, v])), _JointAcceleration(np.column_stack([-a, a]))
+    return (
+        toppra.constraint.JointVelocityConstraint(np.column_stack([-v, v])),
+        toppra.constraint.JointAccelerationConstraint(
+            np.column_stack([-a, a]),
+            discretization_scheme=toppra.constraint.DiscretizationType.Interpolation,
+        ),
+    )
 
 
 class SpeedCap(toppra.constraint.LinearConstraint):
