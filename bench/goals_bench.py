@@ -10,7 +10,10 @@ reason), until ``--starts`` reachable ones are timed. Profiles: the experiment's
 (ProfileC1..3 and ProfileNC1..3 of the shipped model, seed 0), each path timed with each, as
 the other benchmarks do; ``--bell`` times a single 1.5 s bell instead, which the plane lines
 happen to fit unchanged (no solve) while random starts near the limits often cut it.
-Target: the median ratio at most 1.5.
+Target: the median ratio at most 1.5. Both stages are linear in the path's length (IK nodes
+1 cm apart; the retiming grid holds them), and the robots' plane lines are 0.27-0.60 m long,
+so the table also gives each side per metre of path and their ratio: what a target path costs
+beyond its length.
 """
 
 from __future__ import annotations
@@ -56,8 +59,9 @@ def main() -> None:
         from service import experiment
 
         profiles = list(experiment.profiles(Sampler.load(), 0).values())
-    print("| robot | plane lines [ms] | 0.5 m target paths [ms] | ratio | unreachable skipped |")
-    print("|---|---|---|---|---|")
+    print("| robot | plane lines [ms] | 0.5 m target paths [ms] | ratio | lines [ms/m] | "
+          "target paths [ms/m] | ratio per metre | unreachable skipped |")
+    print("|---|---|---|---|---|---|---|---|")
     ratios = []
     for name in robots.list_robots():
         robot = robots.get_robot(name)
@@ -86,7 +90,11 @@ def main() -> None:
         lines = [min(b, a) for b, a in zip(before, line_times(), strict=True)]
         line_ms, goal_ms = 1000 * statistics.median(lines), 1000 * statistics.median(timed)
         ratios.append(goal_ms / line_ms)
+        line_per_m = 1000 * statistics.median(t / p.length for t, p in zip(lines, planes,
+                                                                            strict=True))
+        goal_per_m = goal_ms / 0.5
         print(f"| {name} | {line_ms:.1f} | {goal_ms:.1f} | {goal_ms / line_ms:.2f} | "
+              f"{line_per_m:.1f} | {goal_per_m:.1f} | {goal_per_m / line_per_m:.2f} | "
               f"{skipped} |")
     print(f"median ratio over robots: {statistics.median(ratios):.2f} (target <= 1.5); "
           f"profiles: {'a 1.5 s bell' if args.bell else 'the experiment six'}")
