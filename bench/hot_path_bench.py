@@ -5,7 +5,11 @@ U is toppra's own ``TOPPRA(...).compute_parameterization(0, 0)`` on the same joi
 joint velocity and acceleration constraints on 101 grid points, the path's spline built
 beforehand. Medians over Baxter and iCub x three planes x both styles (the issue's set; the
 Panda and UR5e are printed beside them), each case timed ``--repeat`` times, best kept.
-``rollout`` is the part of ``validation`` spent in MuJoCo's own ``mujoco.rollout`` call.
+``rollout`` is the part of ``validation`` spent in MuJoCo's own ``mujoco.rollout`` call, and
+``pinocchio`` the time of the library calls the IK makes at the least (a Jacobian and a frame
+placement at each node, twice): what each stage cannot go below without changing what it
+computes. ``--edges`` likewise times toppra's own parametrization on each retiming's grid,
+and the last line the shipped network's forward passes inside one profile.
 
     .venv/bin/python bench/hot_path_bench.py [--repeat 5] [--robots baxter icub]
     .venv/bin/python bench/hot_path_bench.py --edges --robots baxter icub
@@ -69,11 +73,61 @@ def case_times(robot, plane: str, style: str, sampler, classify, repeat: int) ->
                                      classifier=classify, style=style), repeat),
         "plan": best(lambda: plan(robot, plane, profile), repeat),
         "ik": best(lambda: joint_path(robot, path), repeat),
+        "pinocchio": best(lambda: pinocchio_calls(joints), repeat),
         "closest": best(lambda: retime(joints, desired, "closest"), repeat),
         **validation_times(lambda: validate(robot, desired, retiming.trajectory, 1, 0,
                                             classifier=classify, style=style), repeat),
         "sample": best(lambda: sampler.sample(style, 1, 0), repeat),
     }
+
+
+def pinocchio_calls(joints) -> None:
+    """The Pinocchio calls of the IK at the least: two evaluations (Jacobian and frame
+    placement) per node, which is what a converged node takes (pose, step, pose)."""
+    import pinocchio as pin
+
+    robot = joints.robot
+    model, data, frame = robot.model, robot._data, robot.frame_id
+    aligned = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    for q in joints.configurations:
+        for _ in range(2):
+            pin.computeFrameJacobian(model, data, q, frame, aligned)
+            pin.updateFramePlacement(model, data, frame)
+
+
+def toppra_on(joints, grid_s: np.ndarray) -> None:
+    """toppra's own parametrization of ``joints`` on the grid ``grid_s`` (U's set-up on
+    another grid)."""
+    import toppra
+
+    limits = joints.robot.limits
+    v, a = np.asarray(limits.velocity), np.asarray(limits.acceleration)
+    toppra.algorithm.TOPPRA(
+        [toppra.constraint.JointVelocityConstraint(np.column_stack([-v, v])),
+         toppra.constraint.JointAccelerationConstraint(np.column_stack([-a, a]))],
+        joints, gridpoints=np.array(grid_s), solver_wrapper="seidel",
+    ).compute_parameterization(0.0, 0.0)
+
+
+def network_passes(sampler, style: str, repeat: int) -> float:
+    """Seconds of the flow model's forward passes inside one profile: its ODE's
+    evaluations (two per midpoint step) on one series, nothing around them."""
+    import torch
+
+    from generative.flow_model import guided
+
+    field = sampler._draw.args[0]
+    steps, length = field.config.ode_steps, field.config.max_len
+    with torch.inference_mode():
+        velocity = guided(field, torch.full((1,), float(style == "careful")),
+                          torch.tensor([length // 2]), 1.0)
+        x, tau = torch.zeros(1, length), torch.zeros(1)
+
+        def passes():
+            for _ in range(2 * steps):
+                velocity(x, tau)
+
+        return best(passes, repeat)
 
 
 def validation_times(run, repeat: int) -> dict:
@@ -108,22 +162,27 @@ def edge_table(names, repeat: int) -> None:
             paths.append((joints, unit(joints, U_REPEAT)))
     print(f"closest with sampling over {', '.join(names)} x 3 planes, ratio to U (best of "
           f"{repeat}); target <= 0.6 U")
-    print(f"{'edge profile':<24} {'samples':>8} {'median':>8} {'largest':>8}")
+    print(f"{'edge profile':<24} {'samples':>8} {'grid':>6} {'median':>8} {'largest':>8} "
+          f"{'toppra on that grid':>20}")
     for label, make in EDGES.items():
         profile = make()
-        ratios = []
+        ratios, floors, sizes = [], [], []
         for joints, u in paths:
             desired = rescale(profile, joints.cartesian.length)
             ratios.append(best(lambda j=joints, d=desired: retime(j, d, "closest"), repeat) / u)
-        print(f"{label:<24} {desired.speed.size:>8} {statistics.median(ratios):7.2f}U "
-              f"{max(ratios):7.2f}U")
+            grid = retime(joints, desired, "closest").grid.s
+            floors.append(best(lambda j=joints, g=grid: toppra_on(j, g), repeat) / u)
+            sizes.append(grid.size)
+        print(f"{label:<24} {desired.speed.size:>8} {int(statistics.median(sizes)):>6} "
+              f"{statistics.median(ratios):7.2f}U {max(ratios):7.2f}U "
+              f"{statistics.median(floors):19.2f}U")
 
 
 U_REPEAT = 15
 # None: no target of its own (``rollout`` is part of ``validation``; ``sample`` is in ms).
-TARGETS = {"request": 2.5, "plan": 1.2, "ik": 0.4, "closest": 0.6, "validation": 1.0,
-           "rollout": None, "sample": None}
-TARGET_TEXT = {"rollout": "(in valid.)", "sample": "<= 1 ms"}
+TARGETS = {"request": 2.5, "plan": 1.2, "ik": 0.4, "pinocchio": None, "closest": 0.6,
+           "validation": 1.0, "rollout": None, "sample": None}
+TARGET_TEXT = {"pinocchio": "(in ik)", "rollout": "(in valid.)", "sample": "<= 1 ms"}
 
 
 def main() -> None:
@@ -172,7 +231,11 @@ def main() -> None:
         for s in stages))
     sample = statistics.median(best(lambda s=s: sampler.sample(s, 1, 0), args.repeat)
                                for s in ("careful", "not_careful"))
-    print(f"sampling one profile: {sample * 1000:.2f} ms")
+    print(f"sampling one profile: {sample * 1000:.2f} ms (target 1 ms)")
+    if sampler.family == "flow":
+        passes = statistics.median(network_passes(sampler, s, args.repeat)
+                                   for s in ("careful", "not_careful"))
+        print(f"  of which at least the network's own forward passes: {passes * 1000:.2f} ms")
     print(f"load average now {os.getloadavg()[0]:.2f}")
 
 
