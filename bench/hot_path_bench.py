@@ -40,20 +40,8 @@ def best(fn, repeat: int) -> float:
 
 def unit(joints, repeat: int) -> float:
     """U: toppra's parametrization of this joint path, 101 grid points."""
-    import toppra
-
-    limits = joints.robot.limits
-    v, a = np.asarray(limits.velocity), np.asarray(limits.acceleration)
     grid = np.linspace(*joints.path_interval, 101)
-
-    def solve():
-        instance = toppra.algorithm.TOPPRA(
-            [toppra.constraint.JointVelocityConstraint(np.column_stack([-v, v])),
-             toppra.constraint.JointAccelerationConstraint(np.column_stack([-a, a]))],
-            joints, gridpoints=grid, solver_wrapper="seidel")
-        instance.compute_parameterization(0.0, 0.0)
-
-    return best(solve, repeat)
+    return best(lambda: toppra_on(joints, grid), repeat)
 
 
 def case_times(robot, plane: str, style: str, sampler, classify, repeat: int) -> dict:
@@ -96,8 +84,8 @@ def pinocchio_calls(joints) -> None:
 
 
 def toppra_on(joints, grid_s: np.ndarray) -> None:
-    """toppra's own parametrization of ``joints`` on the grid ``grid_s`` (U's set-up on
-    another grid)."""
+    """toppra's own ``TOPPRA(...).compute_parameterization(0, 0)`` of ``joints`` on the grid
+    ``grid_s``, under joint velocity and acceleration constraints (U's set-up)."""
     import toppra
 
     limits = joints.robot.limits
@@ -114,9 +102,11 @@ def network_passes(sampler, style: str, repeat: int) -> float:
     evaluations (two per midpoint step) on one series, nothing around them."""
     import torch
 
+    from generative.checkpoint import field_from_checkpoint, load_checkpoint
     from generative.flow_model import guided
 
-    field = sampler._draw.args[0]
+    path = sampler.checkpoint_path
+    field = field_from_checkpoint(load_checkpoint(path), path)
     steps, length = field.config.ode_steps, field.config.max_len
     with torch.inference_mode():
         velocity = guided(field, torch.full((1,), float(style == "careful")),
@@ -148,6 +138,7 @@ def edge_table(names, repeat: int) -> None:
     the median and the largest over the paths, and the profile's planned samples."""
     import robots
     from planning import cartesian_path, joint_path, rescale, retime
+    from planning.retiming.grid import build_grid
     from service.resources import single_threaded_kernels
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "planning"))
@@ -170,7 +161,7 @@ def edge_table(names, repeat: int) -> None:
         for joints, u in paths:
             desired = rescale(profile, joints.cartesian.length)
             ratios.append(best(lambda j=joints, d=desired: retime(j, d, "closest"), repeat) / u)
-            grid = retime(joints, desired, "closest").grid.s
+            grid = build_grid(joints, desired)[0].s  # the grid ``retime`` solves on
             floors.append(best(lambda j=joints, g=grid: toppra_on(j, g), repeat) / u)
             sizes.append(grid.size)
         print(f"{label:<24} {desired.speed.size:>8} {int(statistics.median(sizes)):>6} "

@@ -64,15 +64,19 @@ def main() -> None:
         for step in steps:
             model = copy.copy(nominal)
             model.opt.timestep = step
+            # The simulation takes the robot's cached model: swapped for this step, and put
+            # back whatever happens.
             robot._mujoco_model = model
-            rows, walls = [], []
-            for style, desired, trajectory in cases:
-                checked = validate(robot, desired, trajectory, 1, 0, classifier=classify,
-                                   style=style)
-                rows.append([checked.median[m] for m in METRICS])
-                walls.append(checked.executions[0].wall_time)
+            try:
+                rows, walls = [], []
+                for style, desired, trajectory in cases:
+                    checked = validate(robot, desired, trajectory, 1, 0, classifier=classify,
+                                       style=style)
+                    rows.append([checked.median[m] for m in METRICS])
+                    walls.append(checked.executions[0].wall_time)
+            finally:
+                robot._mujoco_model = nominal
             results[step] = (np.array(rows), statistics.median(walls))
-        robot._mujoco_model = nominal
         finest = results[steps[0]][0]
         print(f"\n{name}: controller period {period * 1000:g} ms, spec step "
               f"{spec_step * 1000:g} ms; largest |difference| from the "

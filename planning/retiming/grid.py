@@ -59,8 +59,12 @@ class PathGrid:
     def held(self, factors: np.ndarray) -> PathGrid:
         """This grid with q' and q'' at node i divided by ``factors[i]`` (N,): a limit enforced
         on it holds the joint velocity and acceleration at node i to ``factors[i]`` times the
-        limit (both are linear in q', q''), which is how a solve tightens some nodes only."""
-        factors = np.asarray(factors, dtype=float)[:, None]
+        limit (both are linear in q', q''), which is how a solve tightens some nodes only.
+        All ones: this grid itself."""
+        factors = np.asarray(factors, dtype=float)
+        if np.all(factors == 1.0):
+            return self
+        factors = factors[:, None]
         return PathGrid(s=self.s, dq=_frozen(self.dq / factors),
                         ddq=_frozen(self.ddq / factors))
 

@@ -195,7 +195,7 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
 
         def solve(k: np.ndarray) -> tuple[np.ndarray, int]:
             tightened = bool(np.any(k < FIRST_FACTOR))
-            held = grid.held(k / FIRST_FACTOR) if tightened else grid
+            held = grid.held(k / FIRST_FACTOR)  # the grid itself until a node is tightened
             if mode == "time_optimal":
                 return (time_optimal(path, held, v_held, a_held) if tightened else fastest), 0
             if weight == 0.0:  # the pointwise-largest feasible b under the desired one
