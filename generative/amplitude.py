@@ -29,7 +29,7 @@ applies it when ``FlowConfig.amplitude_calibration`` is on. A training set with 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, astuple, dataclass
+from dataclasses import asdict, dataclass
 
 import numpy as np
 from scipy.optimize import minimize
@@ -85,8 +85,12 @@ class PeakModel:
     @staticmethod
     def blend(a: PeakModel, b: PeakModel, weight: float) -> PeakModel:
         """Parameters (1 - weight) a + weight b."""
-        va, vb = np.array(astuple(a)), np.array(astuple(b))
-        return PeakModel(*(float(v) for v in (1.0 - weight) * va + weight * vb))
+        # Field by field in floats (the same IEEE arithmetic as on arrays): ``astuple``
+        # deep-copies, and every sampled profile blends twice.
+        keep = 1.0 - weight
+        return PeakModel(*(keep * x + weight * y for x, y in zip(
+            (a.intercept, a.slope, a.log_scale, a.log_scale_slope),
+            (b.intercept, b.slope, b.log_scale, b.log_scale_slope), strict=True)))
 
     def mean(self, u: np.ndarray) -> np.ndarray:
         return self.intercept + self.slope * u

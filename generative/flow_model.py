@@ -174,10 +174,15 @@ class VelocityField(nn.Module):
                         weight[:, t + w:t + w + 2 * self.config.time_frequencies])
              + conditioning)
         y = F.silu(y)  # (B, H)
+        # The layers' weights called directly, and dropout only in training: sampling makes
+        # eight passes per profile of ~10 kernels each, where nn.Module's call overhead is a
+        # fifth of the time; the arithmetic is the same, kernel for kernel.
+        training = self.training
         for block in self.blocks:
             # Residual: deeper fields train as easily as shallow ones.
-            y = y + self.dropout(F.silu(block(y)))
-        return self.out(y)  # (B, T)
+            z = F.silu(F.linear(y, block.weight, block.bias))
+            y = y + (self.dropout(z) if training else z)
+        return F.linear(y, self.out.weight, self.out.bias)  # (B, T)
 
 
 def init_weights(field: VelocityField, generator: torch.Generator) -> None:

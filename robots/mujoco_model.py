@@ -60,6 +60,10 @@ def build_mujoco_model(robot: Robot) -> mujoco.MjModel:
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     # No geom collides (contype 0): skip collision detection altogether (the same physics).
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    # No island discovery: it splits the constraint problem by kinematic tree (Baxter's
+    # chain, and each motor on its own), but at an arm's size solving it whole costs less
+    # than the bookkeeping (bench/physics_islands.py; the states agree to 1e-12).
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_ISLAND
 
     bodies = {0: spec.worldbody}
     for index in range(1, model.njoints):
