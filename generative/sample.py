@@ -272,7 +272,10 @@ class Sampler:
     def sample(
         self, style: str | None, n: int, seed: int, carefulness: float | None = None
     ) -> list[SpeedProfile]:
-        """``n`` speed profiles of a style, the same ones for the same arguments.
+        """``n`` speed profiles of a style, the same ones for the same arguments (at one
+        torch thread count: its float32 kernels round differently with another, in the
+        last bits; gesto's service and CLI run one thread per kernel,
+        ``service.resources.single_threaded_kernels``).
 
         Args:
             style: ``careful`` or ``not_careful``; ignored when ``carefulness`` is given

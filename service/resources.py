@@ -51,7 +51,13 @@ def unreadable_as_nan(predict):
 
 def single_threaded_kernels() -> None:
     """Requests already run in parallel (threads, workers): torch's and BLAS's own thread pools
-    would only oversubscribe the cores, so each process keeps one thread per kernel."""
+    would only oversubscribe the cores, so each process keeps one thread per kernel.
+
+    The command line's sampling commands (``gesto sample``, ``plan``, ``experiment``) run
+    this too: torch's float32 kernels round differently with another thread count (at two
+    threads, half of 400 sampled profiles moved by up to 2e-7 m/s, 86 of their 12,515
+    values in the JSON's six decimals), so a seed gives the same profile to the last bit
+    from the CLI and from the service."""
     import torch
     from threadpoolctl import threadpool_limits
 

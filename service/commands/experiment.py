@@ -38,8 +38,10 @@ def run_experiment(args: argparse.Namespace) -> int:
     from generative.style_judge import StyleJudge
     from planning.validation import check_repetitions
     from service import experiment
+    from service.resources import single_threaded_kernels
 
     repetitions = check_repetitions(args.repetitions)
+    single_threaded_kernels()  # the service's kernels: the same profiles for a seed
     sampler = Sampler.load(args.checkpoint)
     classifier = CarefulnessClassifier.load(args.checkpoint)
     named = experiment.profiles(sampler, args.seed)

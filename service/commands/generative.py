@@ -191,6 +191,9 @@ def _sample(args: argparse.Namespace) -> int:
     check_seed(args.seed)
     if args.carefulness is not None:
         check_carefulness(args.carefulness)
+    from service.resources import single_threaded_kernels
+
+    single_threaded_kernels()  # the service's kernels: the same profiles for a seed
     sampler = Sampler.load(args.checkpoint)
     profiles = sampler.sample(args.style, args.n, args.seed, carefulness=args.carefulness)
     style = profiles[0].style

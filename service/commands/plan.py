@@ -208,6 +208,9 @@ def sample_profile(style: str, seed: int, carefulness: float | None):
         print(f"gesto plan: the generative model is not available ({error}); pass "
               f"--profile FILE with a speed series instead", file=sys.stderr)
         return None
+    from service.resources import single_threaded_kernels
+
+    single_threaded_kernels()  # the service's kernels: the same profile for a seed
     try:
         sampler = Sampler.load()
     except CheckpointNotFound as error:

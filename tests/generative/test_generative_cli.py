@@ -41,6 +41,25 @@ def test_sample_json(capsys):
         np.testing.assert_allclose(listed, profile.speed, atol=1e-6)
 
 
+def test_sample_gives_the_services_profile_at_any_thread_count():
+    """``gesto sample`` runs torch with the service's one thread per kernel whatever the
+    machine's default: at two threads, float32 rounding moves seed 2's not-careful profile
+    in its sixth decimal (a real process, without the test session's OMP_NUM_THREADS)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS")}
+    argv = ["sample", "--style", "not_careful", "-n", "1", "--seed", "2", "--json"]
+    done = subprocess.run([sys.executable, "-m", "service.cli", *argv], env=env, check=True,
+                          capture_output=True, text=True, cwd=Path(__file__).parents[2])
+    listed = json.loads(done.stdout)["profiles"][0]
+    # This session runs one thread (tests/conftest.py), as the service does.
+    expected = [round(float(v), 6) for v in Sampler.load().sample("not_careful", 1, 2)[0].speed]
+    assert listed == expected
+
+
 def test_sample_with_carefulness_and_as_a_table(capsys):
     assert main(["sample", "--carefulness", "0.3", "-n", "2", "--seed", "1"]) == 0
     out = capsys.readouterr().out
