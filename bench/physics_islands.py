@@ -1,6 +1,7 @@
-"""MuJoCo's island discovery on and off, on every shipped robot: the roll-out time of the
-same validated plans (frontal, sagittal and oblique lines, a careful and a not-careful
-synthetic profile) and the largest difference of the simulated states. The shipped models
+"""MuJoCo's island discovery on and off, on every shipped robot: the time of ``simulate`` (the
+controller's references and the roll-out) on the same plans (frontal, sagittal and oblique
+lines, a careful and a not-careful synthetic profile) and the largest difference of the
+simulated joint and hand positions. The shipped models
 run without it (``robots.mujoco_model``); this is the measurement behind that choice.
 
     .venv/bin/python bench/physics_islands.py [--repeat 15]
@@ -46,9 +47,9 @@ def main() -> None:
     args = parser.parse_args()
     single_threaded_kernels()
     island = int(mujoco.mjtDisableBit.mjDSBL_ISLAND)
-    print(f"roll-out of one nominal execution, best of {args.repeat}, islands on / off, "
-          "interleaved")
-    print(f"{'robot':<8} {'on [ms]':>8} {'off [ms]':>9} {'off/on':>7} {'state diff':>11}")
+    print(f"simulate() of one nominal execution, best of {args.repeat}, islands on / off "
+          "interleaved; medians over 6 plans")
+    print(f"{'robot':<8} {'on [ms]':>8} {'off [ms]':>9} {'off/on':>7} {'position diff':>14}")
     for name in robots.list_robots():
         robot = robots.get_robot(name)
         model = robot.mujoco_model()
@@ -77,7 +78,7 @@ def main() -> None:
         finally:
             set_flags(model, shipped)
         print(f"{name:<8} {statistics.median(on_ms):8.2f} {statistics.median(off_ms):9.2f} "
-              f"{statistics.median(ratios):7.2f} {diff:11.1e}")
+              f"{statistics.median(ratios):7.2f} {diff:14.1e}")
 
 
 if __name__ == "__main__":

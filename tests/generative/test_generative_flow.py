@@ -171,6 +171,32 @@ def test_guidance_extrapolates_from_the_unlabelled_field_to_the_labelled_one():
         )
 
 
+def test_dropout_acts_in_training_only():
+    """Sampling's passes skip the dropout module in eval mode (``VelocityField.velocity``):
+    training must still drop, and eval must equal the layers run one by one."""
+    field = _random_field(dropout=0.5)
+    generator = torch.Generator().manual_seed(4)
+    x, tau = torch.randn(3, 12, generator=generator), torch.rand(3, generator=generator)
+    c, lengths = torch.tensor([0.0, 1.0, 0.5]), torch.tensor([5, 12, 8])
+    with torch.no_grad():
+        conditioning = field.conditioning(c, lengths)
+        evaluated = field.velocity(x, tau, conditioning)
+        angle = tau[:, None] * field.frequencies
+        t, w = 12, field.config.label
+        y = (field.inp.weight[:, :t] @ x.T).T + (
+            torch.cat([torch.sin(angle), torch.cos(angle)], 1)
+            @ field.inp.weight[:, t + w:t + w + 2 * field.config.time_frequencies].T
+        ) + conditioning
+        y = torch.nn.functional.silu(y)
+        for block in field.blocks:
+            y = y + torch.nn.functional.silu(block(y))
+        torch.testing.assert_close(evaluated, field.out(y))
+        field.train()
+        torch.manual_seed(0)
+        assert not torch.allclose(field.velocity(x, tau, conditioning), evaluated)
+        field.eval()
+
+
 def test_guidance_applies_only_inside_its_interval():
     generator = torch.Generator()
     normalization = FlowNormalization(dt=0.05, speed_scale=1.0, max_len=12, mean=0.5, std=0.3)
