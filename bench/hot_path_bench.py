@@ -220,11 +220,13 @@ def main() -> None:
     print("targets                              " + " ".join(
         f"{'<= ' + str(TARGETS[s]) + 'U' if TARGETS[s] else TARGET_TEXT[s]:>10}"
         for s in stages))
-    sample = statistics.median(best(lambda s=s: sampler.sample(s, 1, 0), args.repeat)
+    # A few milliseconds each: the best of as many tries as U's keeps the noise out.
+    tries = max(args.repeat, U_REPEAT)
+    sample = statistics.median(best(lambda s=s: sampler.sample(s, 1, 0), tries)
                                for s in ("careful", "not_careful"))
     print(f"sampling one profile: {sample * 1000:.2f} ms (target 1 ms)")
     if sampler.family == "flow":
-        passes = statistics.median(network_passes(sampler, s, args.repeat)
+        passes = statistics.median(network_passes(sampler, s, tries)
                                    for s in ("careful", "not_careful"))
         print(f"  of which at least the network's own forward passes: {passes * 1000:.2f} ms")
     print(f"load average now {os.getloadavg()[0]:.2f}")
