@@ -12,7 +12,7 @@ from fastapi_offline import FastAPIOffline
 from service import problems
 from service.dependencies import Admission
 from service.middleware import RequestGate
-from service.observability import configure_logging, metrics_response, observe
+from service.observability import Observe, configure_logging, metrics_response
 from service.resources import Loader
 from service.routers import health, playground, profiles, robots, trajectories
 from service.security import api_key_header, bearer
@@ -98,7 +98,7 @@ def create_app(settings: Settings | None = None, wait: bool = False) -> FastAPIO
     # 413 included, is logged), then the gate.
     app.add_middleware(RequestGate, max_bytes=settings.max_body_bytes,
                        api_keys=settings.api_keys)
-    app.middleware("http")(observe)
+    app.add_middleware(Observe)
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins,
                            allow_methods=["GET", "POST"], allow_headers=["*"])

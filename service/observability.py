@@ -31,7 +31,7 @@ from prometheus_client import (
     generate_latest,
     multiprocess,
 )
-from starlette.requests import Request
+from starlette.datastructures import Headers, MutableHeaders
 from starlette.responses import Response
 
 REQUEST_ID = "X-Request-ID"
@@ -89,34 +89,53 @@ def metrics_response() -> Response:
     return Response(data, media_type=CONTENT_TYPE_LATEST)
 
 
-def _route_of(request: Request) -> str:
-    route = request.scope.get("route")
+def _route_of(scope) -> str:
+    route = scope.get("route")
     return getattr(route, "path", None) or "unmatched"
 
 
-async def observe(request: Request, call_next):
-    """Middleware: request id in and out, metrics, one JSON access-log line per request."""
-    request_id = request.headers.get(REQUEST_ID) or uuid.uuid4().hex
-    if len(request_id) > 128 or not request_id.isprintable():
-        request_id = uuid.uuid4().hex
-    request.state.request_id = request_id
-    started = time.perf_counter()
-    IN_FLIGHT.inc()
-    status = 500
-    try:
-        response = await call_next(request)
-        status = response.status_code
-    finally:
-        IN_FLIGHT.dec()
-        seconds = time.perf_counter() - started
-        route = _route_of(request)
-        REQUESTS.labels(route, request.method, str(status)).inc()
-        LATENCY.labels(route).observe(seconds)
-        access_log.info("request", extra={"fields": {
-            "request_id": request_id, "method": request.method, "path": request.url.path,
-            "route": route, "status": status, "ms": round(seconds * 1000, 2),
-            "client": request.client.host if request.client else None,
-            "key": getattr(request.state, "key_id", None),
-        }})
-    response.headers[REQUEST_ID] = request_id
-    return response
+class Observe:
+    """ASGI middleware: request id in and out, metrics, one JSON access-log line per request.
+
+    Plain ASGI, not Starlette's ``BaseHTTPMiddleware``: that one streams the response body
+    through a task of its own, so the event loop ran other work between writing a response's
+    head and its body. A replica killed in that gap left nginx with a started response that
+    it cannot send to another replica, and the client's connection was cut. Here the head and
+    the body are passed on as the app sends them, with nothing run in between."""
+
+    def __init__(self, app) -> None:
+        self.app = app
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        request_id = Headers(scope=scope).get(REQUEST_ID) or uuid.uuid4().hex
+        if len(request_id) > 128 or not request_id.isprintable():
+            request_id = uuid.uuid4().hex
+        state = scope.setdefault("state", {})
+        state["request_id"] = request_id
+        started = time.perf_counter()
+        status = 500
+
+        async def send_with_id(message) -> None:
+            nonlocal status
+            if message["type"] == "http.response.start":
+                status = message["status"]
+                MutableHeaders(scope=message)[REQUEST_ID] = request_id
+            await send(message)
+
+        IN_FLIGHT.inc()
+        try:
+            await self.app(scope, receive, send_with_id)
+        finally:
+            IN_FLIGHT.dec()
+            seconds = time.perf_counter() - started
+            route = _route_of(scope)
+            REQUESTS.labels(route, scope["method"], str(status)).inc()
+            LATENCY.labels(route).observe(seconds)
+            client = scope.get("client")
+            access_log.info("request", extra={"fields": {
+                "request_id": request_id, "method": scope["method"], "path": scope["path"],
+                "route": route, "status": status, "ms": round(seconds * 1000, 2),
+                "client": client[0] if client else None, "key": state.get("key_id"),
+            }})

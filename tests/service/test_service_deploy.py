@@ -205,3 +205,42 @@ def test_a_saturated_replica_answers_503_and_recovers(model_path, tmp_path):
         finally:
             proxy.terminate()
             proxy.wait(10)
+
+
+@pytest.mark.parametrize("path", ["/healthz", "/openapi.json"])
+def test_a_responses_head_and_body_leave_in_one_event_loop_step(settings, path):
+    """A replica killed between writing a response's head and its body leaves nginx with a
+    started response it cannot retry: the client's connection is cut (one request of 1875
+    failed that way in `bench/scale_bench.py`'s kill run, 2026-12-18). So nothing may run on
+    the event loop between the two sends: a callback scheduled at the head must not have run
+    when the body comes. (Starlette's BaseHTTPMiddleware streams the body through a task and
+    yielded there.)"""
+    import asyncio
+
+    from service.app import create_app
+
+    app = create_app(settings)
+    order: list[str] = []
+
+    async def main():
+        loop = asyncio.get_running_loop()
+
+        async def receive():
+            return {"type": "http.request", "body": b"", "more_body": False}
+
+        async def send(message):
+            if message["type"] == "http.response.start":
+                order.append("head")
+                loop.call_soon(order.append, "loop ran")
+            elif message["type"] == "http.response.body":
+                order.append("body")
+
+        scope = {"type": "http", "asgi": {"version": "3.0"}, "http_version": "1.1",
+                 "method": "GET", "scheme": "http", "path": path, "raw_path": path.encode(),
+                 "query_string": b"", "root_path": "", "headers": [(b"host", b"test")],
+                 "client": ("127.0.0.1", 1), "server": ("127.0.0.1", 80), "state": {}}
+        await app(scope, receive, send)
+        await asyncio.sleep(0)
+
+    asyncio.run(main())
+    assert order[:2] == ["head", "body"], order
