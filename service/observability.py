@@ -99,9 +99,10 @@ class Observe:
 
     Plain ASGI, not Starlette's ``BaseHTTPMiddleware``: that one streams the response body
     through a task of its own, so the event loop ran other work between writing a response's
-    head and its body. A replica killed in that gap left nginx with a started response that
-    it cannot send to another replica, and the client's connection was cut. Here the head and
-    the body are passed on as the app sends them, with nothing run in between."""
+    head and its body. A replica killed in that gap leaves nginx with a started response that
+    it cannot send to another replica, and the client's connection is cut. Here the head and
+    the body are passed on as the app sends them, with nothing run in between, and the
+    protocol writes them in one call (``service.protocol.OneWritePerResponse``)."""
 
     def __init__(self, app) -> None:
         self.app = app

@@ -210,8 +210,8 @@ def test_a_saturated_replica_answers_503_and_recovers(model_path, tmp_path):
 @pytest.mark.parametrize("path", ["/healthz", "/openapi.json"])
 def test_a_responses_head_and_body_leave_in_one_event_loop_step(settings, path):
     """A replica killed between writing a response's head and its body leaves nginx with a
-    started response it cannot retry: the client's connection is cut (one request of 1875
-    failed that way in `bench/scale_bench.py`'s kill run, 2026-12-18). So nothing may run on
+    started response it cannot retry: the client's connection is cut (most likely what failed
+    one request of 1875 in `bench/scale_bench.py`'s kill run, 2026-12-18). So nothing may run on
     the event loop between the two sends: a callback scheduled at the head must not have run
     when the body comes. (Starlette's BaseHTTPMiddleware streams the body through a task and
     yielded there.)"""
@@ -244,3 +244,80 @@ def test_a_responses_head_and_body_leave_in_one_event_loop_step(settings, path):
 
     asyncio.run(main())
     assert order[:2] == ["head", "body"], order
+
+
+def _written(settings, *chunks: bytes) -> list[bytes]:
+    """What the service's HTTP protocol writes to its transport for the request ``chunks``
+    (received one after the other), empty writes left out."""
+    import asyncio
+
+    from uvicorn.config import Config
+    from uvicorn.server import ServerState
+
+    from service.app import create_app
+    from service.protocol import HeaderTimeoutH11Protocol
+
+    class Transport(asyncio.Transport):
+        def __init__(self):
+            super().__init__()
+            self.writes, self.closing = [], False
+
+        def write(self, data):
+            self.writes.append(bytes(data))
+
+        def is_closing(self):
+            return self.closing
+
+        def close(self):
+            self.closing = True
+
+        def get_extra_info(self, name, default=None):
+            return {"peername": ("127.0.0.1", 5), "sockname": ("127.0.0.1", 80)}.get(name,
+                                                                                       default)
+
+        def pause_reading(self):
+            pass
+
+        def resume_reading(self):
+            pass
+
+    async def main():
+        config = Config(app=create_app(settings), http=HeaderTimeoutH11Protocol, lifespan="off")
+        config.load()
+        protocol = HeaderTimeoutH11Protocol(config=config, server_state=ServerState(),
+                                            app_state={})
+        transport = Transport()
+        protocol.connection_made(transport)
+        for chunk in chunks:
+            protocol.data_received(chunk)
+            for _ in range(200):  # until the app has answered what it has
+                await asyncio.sleep(0.005)
+                if protocol.cycle is None or protocol.cycle.response_complete \
+                        or transport.writes:
+                    break
+        for _ in range(200):
+            if protocol.cycle is None or protocol.cycle.response_complete:
+                break
+            await asyncio.sleep(0.005)
+        return [w for w in transport.writes if w]
+
+    return asyncio.run(main())
+
+
+def test_a_response_leaves_in_one_write(settings):
+    """Head and body in one write: a replica killed between the two would hand nginx a started
+    response it cannot retry (``service.protocol.OneWritePerResponse``)."""
+    writes = _written(settings, b"GET /healthz HTTP/1.1\r\nHost: test\r\n\r\n")
+    assert len(writes) == 1, writes
+    assert writes[0].startswith(b"HTTP/1.1 200 ") and writes[0].endswith(b'{"status":"ok"}')
+
+
+def test_100_continue_is_not_held_back(settings):
+    """An interim 100 Continue goes out at once (the client sends its body only then), and
+    the final answer still leaves in one write."""
+    head = (b"POST /healthz HTTP/1.1\r\nHost: test\r\nContent-Type: application/json\r\n"
+            b"Content-Length: 2\r\nExpect: 100-continue\r\n\r\n")
+    writes = _written(settings, head, b"{}")
+    assert writes[0] == b"HTTP/1.1 100 Continue\r\n\r\n", writes
+    assert len(writes) == 2 and writes[1].startswith(b"HTTP/1.1 405 "), writes
+    assert writes[1].endswith(b"}")
