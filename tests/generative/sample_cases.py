@@ -18,6 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
+# The repository first (its packages, not tests/' folders of the same names), then tests/.
+sys.path.insert(0, str(Path(__file__).parents[1]))
+sys.path.insert(0, str(Path(__file__).parents[2]))
+from stored_outputs import command, save
+
 FIXTURE = Path(__file__).parents[1] / "fixtures" / "samples.npz"
 # (carefulness, n, seed)
 CASES = [(c, 1, seed) for c in (0.0, 1.0) for seed in range(4)] + [(1.0, 16, 7), (0.5, 4, 3)]
@@ -47,13 +52,8 @@ def write() -> None:
     for case in CASES:
         speed, lengths = run(case)
         arrays[f"{key(case)}/speed"], arrays[f"{key(case)}/lengths"] = speed, lengths
-    FIXTURE.parent.mkdir(exist_ok=True)
-    np.savez_compressed(FIXTURE, **arrays)
-    print(f"wrote {FIXTURE} ({FIXTURE.stat().st_size / 1000:.0f} kB, {len(CASES)} cases)")
+    save(FIXTURE, arrays, len(CASES))
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] != ["--write"]:
-        sys.exit(__doc__)
-    sys.path.insert(0, str(Path(__file__).parents[2]))
-    write()
+    command(__doc__, write)

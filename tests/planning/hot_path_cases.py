@@ -16,8 +16,12 @@ from pathlib import Path
 
 import numpy as np
 
+# The repository first (its packages, not tests/' folders of the same names), then tests/.
 sys.path.insert(0, str(Path(__file__).parent))
+sys.path.insert(0, str(Path(__file__).parents[1]))
+sys.path.insert(0, str(Path(__file__).parents[2]))
 from planning_cases import lognormal, minimum_jerk
+from stored_outputs import command, save
 
 FIXTURE = Path(__file__).parents[1] / "fixtures" / "hot_path.npz"
 # (robot, goal, profile, mode): every robot, both styles' shapes, plane and target goals, and
@@ -80,12 +84,8 @@ def write() -> None:
     for case in CASES:
         for name, value in run(case).items():
             arrays[f"{key(case)}/{name}"] = value
-    FIXTURE.parent.mkdir(exist_ok=True)
-    np.savez_compressed(FIXTURE, **arrays)
-    print(f"wrote {FIXTURE} ({FIXTURE.stat().st_size / 1000:.0f} kB, {len(CASES)} cases)")
+    save(FIXTURE, arrays, len(CASES))
 
 
 if __name__ == "__main__":
-    if sys.argv[1:] != ["--write"]:
-        sys.exit(__doc__)
-    write()
+    command(__doc__, write)
