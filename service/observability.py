@@ -113,8 +113,7 @@ class Observe:
         request_id = Headers(scope=scope).get(REQUEST_ID) or uuid.uuid4().hex
         if len(request_id) > 128 or not request_id.isprintable():
             request_id = uuid.uuid4().hex
-        state = scope.setdefault("state", {})
-        state["request_id"] = request_id
+        state = scope.setdefault("state", {})  # RequestGate puts the API key's identity there
         started = time.perf_counter()
         status = 500
 
