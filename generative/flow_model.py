@@ -175,8 +175,8 @@ class VelocityField(nn.Module):
              + conditioning)
         y = F.silu(y)  # (B, H)
         # The layers' weights called directly, and dropout only in training: sampling makes
-        # eight passes per profile of ~10 kernels each, where nn.Module's call overhead is a
-        # fifth of the time; the arithmetic is the same, kernel for kernel.
+        # eight passes per profile of ~10 kernels each, where nn.Module's call overhead was a
+        # sixth to a fifth of a pass; the arithmetic is the same, kernel for kernel.
         training = self.training
         for block in self.blocks:
             # Residual: deeper fields train as easily as shallow ones.

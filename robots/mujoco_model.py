@@ -62,8 +62,8 @@ def build_mujoco_model(robot: Robot) -> mujoco.MjModel:
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
     # No island discovery: it splits the constraint problem by kinematic tree (Baxter's
     # chain, and each motor on its own), but at an arm's size solving it whole costs less
-    # than the bookkeeping (bench/physics_islands.py: 0.93x on Baxter, 0.97-0.98x on the
-    # others; positions agree to 5e-8).
+    # than the bookkeeping (bench/physics_islands.py: 0.92-0.93x on Baxter, 0.97-0.99x on
+    # the others; positions agree to 5e-8).
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_ISLAND
 
     bodies = {0: spec.worldbody}
