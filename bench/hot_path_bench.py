@@ -65,7 +65,6 @@ def case_times(robot, plane: str, style: str, sampler, classify, repeat: int) ->
         "closest": best(lambda: retime(joints, desired, "closest"), repeat),
         **validation_times(lambda: validate(robot, desired, retiming.trajectory, 1, 0,
                                             classifier=classify, style=style), repeat),
-        "sample": best(lambda: sampler.sample(style, 1, 0), repeat),
     }
 
 
@@ -170,10 +169,11 @@ def edge_table(names, repeat: int) -> None:
 
 
 U_REPEAT = 15
-# None: no target of its own (``rollout`` is part of ``validation``; ``sample`` is in ms).
+# None: no target of its own (part of another stage). One profile, whose target is in ms, is
+# timed once per style after the table: it is the same draw on every robot and plane.
 TARGETS = {"request": 2.5, "plan": 1.2, "ik": 0.4, "pinocchio": None, "closest": 0.6,
-           "validation": 1.0, "rollout": None, "sample": None}
-TARGET_TEXT = {"pinocchio": "(in ik)", "rollout": "(in valid.)", "sample": "<= 1 ms"}
+           "validation": 1.0, "rollout": None}
+TARGET_TEXT = {"pinocchio": "(in ik)", "rollout": "(in valid.)"}
 
 
 def main() -> None:
@@ -208,9 +208,11 @@ def main() -> None:
                     ratios[name][s].append(t[s] / t["U"])
                 print(f"{name + ' ' + plane + ' ' + style:<28} {t['U'] * 1000:7.2f} "
                       + " ".join(f"{t[s] / t['U']:9.2f}U" for s in stages))
-    print("\nmedians, ratio to U (sample: also in ms)")
+    print("\nmedians, ratio to U")
     issue_set = [n for n in ("baxter", "icub") if n in ratios]
-    groups = ([("baxter+icub", issue_set)] if issue_set else []) + [(n, [n]) for n in ratios]
+    # The issue's set, when both of its robots ran; then each robot alone.
+    both = [("+".join(issue_set), issue_set)] if len(issue_set) > 1 else []
+    groups = both + [(n, [n]) for n in ratios]
     for label, names in groups:
         cells = []
         for s in stages:

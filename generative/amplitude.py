@@ -29,7 +29,7 @@ applies it when ``FlowConfig.amplitude_calibration`` is on. A training set with 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 from scipy.optimize import minimize
@@ -88,9 +88,8 @@ class PeakModel:
         # Field by field in floats (the same IEEE arithmetic as on arrays): ``astuple``
         # deep-copies, and every sampled profile blends twice.
         keep = 1.0 - weight
-        return PeakModel(*(keep * x + weight * y for x, y in zip(
-            (a.intercept, a.slope, a.log_scale, a.log_scale_slope),
-            (b.intercept, b.slope, b.log_scale, b.log_scale_slope), strict=True)))
+        return PeakModel(*(keep * getattr(a, f.name) + weight * getattr(b, f.name)
+                           for f in fields(PeakModel)))
 
     def mean(self, u: np.ndarray) -> np.ndarray:
         return self.intercept + self.slope * u
