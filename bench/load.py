@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import contextlib
 import json
 import os
 import statistics
@@ -29,6 +30,7 @@ import time
 from pathlib import Path
 
 import httpx
+from wire import AsyncWireClient
 
 DEFAULT_BODY = {"robot": "baxter", "plane": "frontal", "style": "careful", "validate": True,
                 "repetitions": 1}
@@ -77,11 +79,17 @@ async def run_load(url: str, concurrency: int, duration: float, warmup: float = 
                    body: dict | None = None, path: str = "/v1/trajectories",
                    pid: int | None = None, headers: dict | None = None,
                    events: list | None = None, window: float | None = None,
-                   stagger: float = 0.0) -> dict:
+                   stagger: float = 0.0, client: str = "httpx") -> dict:
     """The load run; ``events`` gets (time, status) of every request, for fault timelines.
     Client i opens its connection ``i * stagger`` seconds after the start (within the
     warm-up): clients that connect in one burst can all land on one worker of a server whose
-    workers share a socket, as the first to wake accepts every pending connection."""
+    workers share a socket, as the first to wake accepts every pending connection.
+
+    ``client``: ``httpx`` (``httpx.AsyncClient``, a real client's stack) or ``wire``
+    (``wire.AsyncWireClient``: a few microseconds of Python a request, so that on a machine
+    shared with the server the load generator takes little of the cores it measures)."""
+    if client not in CLIENTS:
+        raise ValueError(f"client: one of {CLIENTS}, got {client!r}")
     body = body or DEFAULT_BODY
     started = time.monotonic()
     cpu_started = time.process_time()
@@ -95,15 +103,14 @@ async def run_load(url: str, concurrency: int, duration: float, warmup: float = 
     async def client_loop(worker: int):
         nonlocal counter
         await asyncio.sleep(worker * stagger)
-        async with httpx.AsyncClient(base_url=url, timeout=120.0, headers=headers) as client:
+        async with _client(client, url, headers) as post:
             while time.monotonic() < stop:
                 counter += 1
                 request = {**body, "seed": (worker * 1_000_003 + counter) % 2**31}
                 t0 = time.monotonic()
                 try:
-                    response = await client.post(path, json=request)
-                    status = str(response.status_code)
-                except httpx.HTTPError as error:
+                    status = str(await post(path, request))
+                except (httpx.HTTPError, OSError) as error:  # WireError is an OSError
                     status = type(error).__name__
                 t1 = time.monotonic()
                 if events is not None:
@@ -162,6 +169,24 @@ async def run_load(url: str, concurrency: int, duration: float, warmup: float = 
     return result
 
 
+CLIENTS = ("httpx", "wire")
+
+
+@contextlib.asynccontextmanager
+async def _client(kind: str, url: str, headers: dict | None):
+    """``post(path, body) -> status`` on one kept connection of the ``kind`` of client."""
+    if kind == "wire":
+        async with AsyncWireClient(url, headers) as wire:
+            async def post(path: str, body: dict) -> int:
+                return (await wire.post(path, body))[0]
+            yield post
+    else:
+        async with httpx.AsyncClient(base_url=url, timeout=120.0, headers=headers) as http:
+            async def post(path: str, body: dict) -> int:
+                return (await http.post(path, json=body)).status_code
+            yield post
+
+
 def windows(timeline, memory, warmup: float, duration: float, window: float) -> list[dict]:
     """Per-window requests per second, p50/p95 latency [ms] and the last memory sample [MB]."""
     rows = []
@@ -195,6 +220,8 @@ def main() -> None:
     parser.add_argument("--soak", action="store_true",
                         help="report per window and the drift (10 minutes unless --duration)")
     parser.add_argument("--window", type=float, default=60.0, help="soak window [s]")
+    parser.add_argument("--client", choices=CLIENTS, default="httpx",
+                        help="httpx, or wire: a bare client that leaves the cores to the server")
     args = parser.parse_args()
     if args.soak and "--duration" not in sys.argv:
         args.duration = 600.0
@@ -202,7 +229,8 @@ def main() -> None:
     headers = {"Authorization": f"Bearer {args.api_key}"} if args.api_key else None
     result = asyncio.run(run_load(args.url, args.concurrency, args.duration, args.warmup, body,
                                   args.path, args.pid, headers,
-                                  window=args.window if args.soak else None))
+                                  window=args.window if args.soak else None,
+                                  client=args.client))
     print(json.dumps(result, indent=2))
 
 

@@ -1,13 +1,16 @@
 """Scale-out and faults, measured in one run on this machine (issue targets in brackets):
 
 1. throughput of validated trajectory requests with 1 and with 2 uvicorn workers
-   [2 workers >= 1.6x 1 worker];
+   [2 workers >= 1.7x 1 worker], with each load client (``--clients``): httpx, and the bare
+   ``wire`` client, which leaves the cores this machine shares with the server to the server
+   (``bench/wire.py``);
 2. a 60 s run at concurrency 16 on 2 workers: errors and the server's memory growth after
    warm-up [0 errors, growth <= 10%];
 3. two instances behind nginx, one killed in the middle of a load run and restarted
    [no failed request].
 
-    .venv/bin/python bench/scale_bench.py [--duration 30] [--rounds 2] [--model PATH]
+    .venv/bin/python bench/scale_bench.py [--duration 30] [--rounds 2] [--clients httpx wire]
+        [--throughput-only]
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from load import run_load
+from load import CLIENTS, run_load
 
 from generative.checkpoint import DEFAULT_CHECKPOINT
 from service.localserver import free_port, nginx_conf, serve, wait_ready
@@ -38,12 +41,13 @@ ROOT = Path(__file__).parents[1]
 STAGGER = 0.1  # [s]: the 16 connections are open 1.5 s into the 5 s warm-up
 
 
-def throughput(model: Path, workers: int, duration: float, concurrency: int = 16) -> dict:
+def throughput(model: Path, workers: int, duration: float, concurrency: int = 16,
+               client: str = "httpx") -> dict:
     # At the service's default log level (access logs on), as deployed; and ready only once
     # every worker is (``serve``), or the keep-alive connections all go to the first.
     with serve(model, workers=workers, log_level="info") as (url, process):
         return asyncio.run(run_load(url, concurrency, duration, warmup=5.0, pid=process.pid,
-                                    stagger=STAGGER))
+                                    stagger=STAGGER, client=client))
 
 
 def kill_one_mid_run(model: Path, duration: float) -> dict:
@@ -93,19 +97,29 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=30.0, help="seconds per throughput run")
     parser.add_argument("--rounds", type=int, default=2, help="1-worker/2-worker pairs")
     parser.add_argument("--model", type=Path, default=DEFAULT_CHECKPOINT)
+    parser.add_argument("--clients", nargs="+", choices=CLIENTS, default=list(CLIENTS),
+                        help="load clients for the throughput rounds")
+    parser.add_argument("--throughput-only", action="store_true",
+                        help="the throughput rounds, without the soak and the kill")
     args = parser.parse_args()
     report: dict = {"rounds": []}
-    # Interleaved rounds (1, 2, 1, 2 workers) so that a neighbour's load on this shared
-    # machine falls on both sides of the ratio rather than on one.
+    # Interleaved rounds (1, 2, 1, 2 workers, each client in turn) so that a neighbour's load
+    # on this shared machine falls on both sides of each ratio rather than on one.
     for _ in range(args.rounds):
-        one = throughput(args.model, 1, args.duration)
-        two = throughput(args.model, 2, args.duration)
-        report["rounds"].append({"workers_1": one, "workers_2": two,
-                                 "ratio": two["rps"] / one["rps"] if one["rps"] else None})
-    ones = [r["workers_1"]["rps"] for r in report["rounds"]]
-    twos = [r["workers_2"]["rps"] for r in report["rounds"]]
-    report["throughput_ratio_2_over_1"] = sum(twos) / sum(ones) if sum(ones) else None
+        row = {}
+        for client in args.clients:
+            one = throughput(args.model, 1, args.duration, client=client)
+            two = throughput(args.model, 2, args.duration, client=client)
+            row[client] = {"workers_1": one, "workers_2": two,
+                           "ratio": two["rps"] / one["rps"] if one["rps"] else None}
+        report["rounds"].append(row)
+    for client in args.clients:
+        ones = sum(r[client]["workers_1"]["rps"] for r in report["rounds"])
+        twos = sum(r[client]["workers_2"]["rps"] for r in report["rounds"])
+        report[f"throughput_ratio_2_over_1_{client}"] = twos / ones if ones else None
     print(json.dumps(report, indent=2), flush=True)
+    if args.throughput_only:
+        return
     soak = throughput(args.model, 2, 60.0)
     report["soak_60s_c16_2_workers"] = soak
     print(json.dumps({"soak_60s_c16_2_workers": soak}, indent=2), flush=True)

@@ -1,9 +1,15 @@
 """HTTP overhead: end-to-end latency of a validated trajectory request against the service's
 own work for it in process (``compose.run`` and the response object, with the same resources:
 both legibility judges) [target: at most 1.2x], and the response size at 100 Hz [target: under
-200 kB]. Measured in one run, sequentially, medians; ``plan_one_judge_ms`` is
-``planning.plan`` with one judge, what this bench compared against before (the second judge
-is work the service does, not HTTP's).
+200 kB]. Measured in one run, interleaved seed by seed, medians.
+
+Three clients, because on this 2-core machine the client's own Python is part of what it
+times: ``wire`` (``bench/wire.py``: one kept connection, a few microseconds of Python, so the
+server and the socket), ``httpx_kept`` (one ``httpx.Client`` for every request, as a batch
+script or a generated client keeps one) and ``httpx_new_connection`` (a new client and
+connection for every request: what this bench measured until 2026-12-18).
+``plan_one_judge_ms`` is ``planning.plan`` with one judge, for reference (the second judge is
+work the service does, not HTTP's).
 
     .venv/bin/python bench/service_bench.py [--runs 30] [--model PATH]
 """
@@ -17,6 +23,7 @@ import time
 from pathlib import Path
 
 import httpx
+from wire import WireClient
 
 import planning
 import robots
@@ -64,16 +71,44 @@ def plain_plan(model: Path, case: dict, seeds: list[int]) -> list[float]:
     return times
 
 
-def over_http(url: str, case: dict, seeds: list[int]) -> tuple[list[float], list[int]]:
-    times, sizes = [], []
-    with httpx.Client(base_url=url, timeout=60) as client:
-        for seed in seeds:
-            started = time.perf_counter()
-            response = client.post("/v1/trajectories", json={**case, "seed": seed})
-            response.raise_for_status()
-            times.append(time.perf_counter() - started)
-            sizes.append(len(response.content))
-    return times, sizes
+def timed_post(post, case: dict, seed: int, prepare=None) -> tuple[float, int]:
+    """Seconds and response bytes of one request through ``post(path, body) -> (status,
+    content)``, after ``prepare()`` if given (not timed); anything but 200 fails the bench."""
+    if prepare is not None:
+        prepare()
+    started = time.perf_counter()
+    status, content = post("/v1/trajectories", {**case, "seed": seed})
+    took = time.perf_counter() - started
+    if status != 200:
+        raise RuntimeError(f"{case} seed {seed}: HTTP {status}: {content[:200]!r}")
+    return took, len(content)
+
+
+def httpx_post(client: httpx.Client):
+    def post(path: str, body: dict) -> tuple[int, bytes]:
+        response = client.post(path, json=body)
+        return response.status_code, response.content
+    return post
+
+
+class NewConnection:
+    """A new httpx client, so a new connection, for each request. The client is made in
+    ``prepare``, before the timer starts (its SSL context alone takes milliseconds), as this
+    bench always did; the connection is opened within the request."""
+
+    def __init__(self, url: str):
+        self.url, self.client = url, None
+
+    def prepare(self) -> None:
+        self.client = httpx.Client(base_url=self.url, timeout=60)
+
+    def post(self, path: str, body: dict) -> tuple[int, bytes]:
+        with self.client as client:
+            response = client.post(path, json=body)
+        return response.status_code, response.content
+
+
+CLIENTS = ("wire", "httpx_kept", "httpx_new_connection")
 
 
 def main() -> None:
@@ -84,27 +119,35 @@ def main() -> None:
     seeds = list(range(args.runs))
     report = []
     resources = load_resources(Settings(model_path=args.model))
-    with serve(args.model) as (url, _):
+    with serve(args.model) as (url, _), WireClient(url) as wire, \
+            httpx.Client(base_url=url, timeout=60) as kept:
+        fresh = NewConnection(url)
+        posts = {"wire": wire.post, "httpx_kept": httpx_post(kept),
+                 "httpx_new_connection": fresh.post}
+        prepares = {"httpx_new_connection": fresh.prepare}
         for case in CASES:
-            over_http(url, case, seeds[:3])  # warm-up: solver caches, thread pool
-            in_process(resources, case, seeds[:3])
-            # Interleaved, seed by seed, so that the machine's drift hits both alike.
-            local, remote, sizes = [], [], []
+            for seed in seeds[:3]:  # warm-up: solver caches, thread pool, connections
+                in_process(resources, case, [seed])
+                for name in CLIENTS:
+                    timed_post(posts[name], case, seed, prepares.get(name))
+            # Interleaved, seed by seed, so that the machine's drift hits every column alike.
+            local, remote, sizes = [], {name: [] for name in CLIENTS}, []
             for seed in seeds:
                 local += in_process(resources, case, [seed])
-                took, size = over_http(url, case, [seed])
-                remote += took
-                sizes += size
+                for name in CLIENTS:
+                    took, size = timed_post(posts[name], case, seed, prepares.get(name))
+                    remote[name].append(took)
+                sizes.append(size)
             plain = plain_plan(args.model, case, seeds)
-            report.append({
-                **case,
-                "plan_one_judge_ms": 1000 * statistics.median(plain),
-                "in_process_ms": 1000 * statistics.median(local),
-                "http_ms": 1000 * statistics.median(remote),
-                "ratio": statistics.median(remote) / statistics.median(local),
-                "response_kb_median": statistics.median(sizes) / 1000,
-                "response_kb_max": max(sizes) / 1000,
-            })
+            row = {**case, "plan_one_judge_ms": 1000 * statistics.median(plain),
+                   "in_process_ms": 1000 * statistics.median(local)}
+            for name in CLIENTS:
+                row[f"{name}_ms"] = 1000 * statistics.median(remote[name])
+            for name in CLIENTS:
+                row[f"ratio_{name}"] = statistics.median(remote[name]) / statistics.median(local)
+            row.update(response_kb_median=statistics.median(sizes) / 1000,
+                       response_kb_max=max(sizes) / 1000)
+            report.append(row)
     print(json.dumps(report, indent=2))
 
 
