@@ -7,7 +7,8 @@ Three clients, because on this 2-core machine the client's own Python is part of
 times: ``wire`` (``bench/wire.py``: one kept connection, a few microseconds of Python, so the
 server and the socket), ``httpx_kept`` (one ``httpx.Client`` for every request, as a batch
 script or a generated client keeps one) and ``httpx_new_connection`` (a new client and
-connection for every request: what this bench measured until 2026-12-18).
+connection for every request: what this bench measured until 2026-12-18), each with the
+client's own CPU time a request (``client_cpu_*_ms``).
 ``plan_one_judge_ms`` is ``planning.plan`` with one judge, for reference (the second judge is
 work the service does, not HTTP's).
 
@@ -71,17 +72,18 @@ def plain_plan(model: Path, case: dict, seeds: list[int]) -> list[float]:
     return times
 
 
-def timed_post(post, case: dict, seed: int, prepare=None) -> tuple[float, int]:
-    """Seconds and response bytes of one request through ``post(path, body) -> (status,
-    content)``, after ``prepare()`` if given (not timed); anything but 200 fails the bench."""
+def timed_post(post, case: dict, seed: int, prepare=None) -> tuple[float, float, int]:
+    """Seconds, this process's CPU seconds (the client's own: the server is another process)
+    and response bytes of one request through ``post(path, body) -> (status, content)``,
+    after ``prepare()`` if given (not timed); anything but 200 fails the bench."""
     if prepare is not None:
         prepare()
-    started = time.perf_counter()
+    cpu, started = time.process_time(), time.perf_counter()
     status, content = post("/v1/trajectories", {**case, "seed": seed})
-    took = time.perf_counter() - started
+    took, cpu = time.perf_counter() - started, time.process_time() - cpu
     if status != 200:
         raise RuntimeError(f"{case} seed {seed}: HTTP {status}: {content[:200]!r}")
-    return took, len(content)
+    return took, cpu, len(content)
 
 
 def httpx_post(client: httpx.Client):
@@ -131,12 +133,14 @@ def main() -> None:
                 for name in CLIENTS:
                     timed_post(posts[name], case, seed, prepares.get(name))
             # Interleaved, seed by seed, so that the machine's drift hits every column alike.
-            local, remote, sizes = [], {name: [] for name in CLIENTS}, []
+            local, sizes = [], []
+            remote, client_cpu = {name: [] for name in CLIENTS}, {name: [] for name in CLIENTS}
             for seed in seeds:
                 local += in_process(resources, case, [seed])
                 for name in CLIENTS:
-                    took, size = timed_post(posts[name], case, seed, prepares.get(name))
+                    took, cpu, size = timed_post(posts[name], case, seed, prepares.get(name))
                     remote[name].append(took)
+                    client_cpu[name].append(cpu)
                 sizes.append(size)
             plain = plain_plan(args.model, case, seeds)
             row = {**case, "plan_one_judge_ms": 1000 * statistics.median(plain),
@@ -145,6 +149,8 @@ def main() -> None:
                 row[f"{name}_ms"] = 1000 * statistics.median(remote[name])
             for name in CLIENTS:
                 row[f"ratio_{name}"] = statistics.median(remote[name]) / statistics.median(local)
+            for name in CLIENTS:
+                row[f"client_cpu_{name}_ms"] = 1000 * statistics.median(client_cpu[name])
             row.update(response_kb_median=statistics.median(sizes) / 1000,
                        response_kb_max=max(sizes) / 1000)
             report.append(row)

@@ -3,10 +3,11 @@ the response read by its Content-Length; nothing else (no pool, no header object
 decoding).
 
 Why: on this 2-core machine the client and the server share the cores. On validated
-trajectory requests (iCub, 30 each, 2026-12-18) httpx took 1.2-1.5 ms of the client's CPU a
-request on one kept connection and 2.3-2.6 ms when each request opened its own, against
-0.2 ms for this client: as much as the service's own HTTP overhead, and under load taken from
-the server being measured. The benches print this client beside httpx.
+trajectory requests (``bench/service_bench.py``, 2026-12-18) httpx took 1.8-2.7 ms of the
+client's CPU a request on one kept connection and 2.3-4.0 ms when each request opened its
+own, against 0.4-0.6 ms for this client: as much as the service's own HTTP overhead, and
+under load taken from the server being measured. The benches print this client beside
+httpx.
 """
 
 from __future__ import annotations
