@@ -7,7 +7,8 @@ velocity feed-forward (q_ref + kv/kp qd_ref), plus the controller's torque feed-
 it sends one; on a series-elastic joint both act on the motor, which drives the link through
 the spring (``robots.mujoco_model``). Gravity is compensated at the links, inside their effort
 limits. Because the references do not depend on the measured state, the
-physics of one or many repetitions runs in a single ``mujoco.rollout`` call, in C.
+physics of one or many repetitions runs in a single ``mujoco.rollout`` call, in C, with
+several repetitions spread over MuJoCo's roll-out threads (``PHYSICS_THREADS``).
 
 Repetitions: a ``Perturbation`` makes seeded, bounded changes (servo gains, joint friction and
 damping, a start offset, hand-position sensor noise), with bounds from the robot's spec, so
@@ -17,9 +18,10 @@ repeated executions spread the way a real robot's do.
 from __future__ import annotations
 
 import copy
+import os
 import threading
 import time as clock
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import mujoco
@@ -168,7 +170,7 @@ def simulate_batch(robot: Robot, trajectory: Trajectory,
         states.append(state)
 
     started = clock.perf_counter()
-    state_out, sensors = _rollout(models, data, np.array(states), setpoints)
+    state_out, sensors = _rollout(models, workspace, np.array(states), setpoints)
     wall = (clock.perf_counter() - started) / len(models)
 
     n = robot.dof
@@ -203,21 +205,29 @@ def _joint_torques(sensors: np.ndarray, n: int, elastic: list[int]) -> np.ndarra
 
 
 ROLLOUT_CHUNK = 1000  # physics steps per roll-out call: a cancellation point every 2 s simulated
+# Repetitions of one batch simulated at once, each on its own MjData in MuJoCo's roll-out
+# thread pool. Every repetition starts from its own full state and a zero warm start, so the
+# states are the same to the bit as one after the other (a test checks);
+# ``bench/physics_threads.py``: 10 Baxter repetitions in 0.70x the time on this 2-core machine.
+# One repetition, the default, runs on the calling thread.
+PHYSICS_THREADS = os.cpu_count() or 1
 
 
-def _rollout(models, data: mujoco.MjData, states: np.ndarray, setpoints: np.ndarray):
+def _rollout(models, workspace: _Workspace, states: np.ndarray, setpoints: np.ndarray):
     """``mujoco.rollout`` over every model, in chunks of ``ROLLOUT_CHUNK`` steps, each chunk
     starting from the last state of the one before, with a ``cancellation.check()`` between
-    chunks, on the scratch ``data`` (reset first, so it starts as a fresh one). Chunked and
-    whole roll-outs give the same states (a test checks)."""
-    mujoco.mj_resetData(models[0], data)
-    data = [data]
+    chunks, on the workspace's scratch data (reset first, so each starts as a fresh one) and
+    its thread pool. Chunked and whole roll-outs give the same states (a test checks)."""
+    threads = max(1, min(len(models), PHYSICS_THREADS))
+    data, runner = workspace.threads(threads)
+    for scratch in data:
+        mujoco.mj_resetData(models[0], scratch)
     outputs, sensor_parts = [], []
     initial = states
     for start in range(0, setpoints.shape[0], ROLLOUT_CHUNK):
         cancellation.check()
         control = setpoints[start:start + ROLLOUT_CHUNK]
-        state_out, sensors = mujoco.rollout.rollout(
+        state_out, sensors = runner.rollout(
             models, data, initial, np.broadcast_to(control, (len(models), *control.shape)).copy())
         outputs.append(state_out)
         sensor_parts.append(sensors)
@@ -240,17 +250,31 @@ def _check(robot: Robot, trajectory: Trajectory) -> None:
 @dataclass
 class _Workspace:
     """What simulating on one model allocates, kept per thread and reused: an MjData (making
-    one costs about 2 ms here, as much as a hundred physics steps of a 7-joint arm) and the
-    copies of the model that perturbations write into (1 ms each)."""
+    one costs about 2 ms here, as much as a hundred physics steps of a 7-joint arm), the
+    copies of the model that perturbations write into (1 ms each), and for batches the
+    roll-out's thread pool with an MjData per thread."""
 
     nominal: mujoco.MjModel
     data: mujoco.MjData
     copies: list
+    extra_data: list = field(default_factory=list)
+    runners: dict = field(default_factory=dict)
 
     def model(self, index: int) -> mujoco.MjModel:
         while len(self.copies) <= index:
             self.copies.append(copy.copy(self.nominal))
         return self.copies[index]
+
+    def threads(self, count: int) -> tuple[list, mujoco.rollout.Rollout]:
+        """``count`` scratch MjData (the first is ``data``) and a roll-out runner with a pool
+        of ``count`` threads (none for one: it runs on the calling thread)."""
+        while len(self.extra_data) < count - 1:
+            self.extra_data.append(mujoco.MjData(self.nominal))
+        runner = self.runners.get(count)
+        if runner is None:
+            runner = self.runners[count] = mujoco.rollout.Rollout(
+                nthread=0 if count == 1 else count)
+        return [self.data, *self.extra_data[:count - 1]], runner
 
 
 _WORKSPACES = threading.local()

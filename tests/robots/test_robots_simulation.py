@@ -6,8 +6,15 @@ import numpy as np
 import pytest
 
 import robots
+from robots import simulation
 from robots.controllers import controller_references
-from robots.simulation import DEFAULT_BOUNDS, SETTLE_TIME, Perturbation, simulate
+from robots.simulation import (
+    DEFAULT_BOUNDS,
+    SETTLE_TIME,
+    Perturbation,
+    simulate,
+    simulate_repetitions,
+)
 
 
 def still(robot, duration=2.0, rate=100.0):
@@ -143,6 +150,43 @@ def test_same_seed_same_execution_and_bounded_spread(name):
         # Different, but a repetition of the same movement: within a few centimetres.
         spread = np.linalg.norm(execution.hand_positions - nominal.hand_positions, axis=1)
         assert 1e-5 < spread.max() < 0.03
+
+
+def _same_executions(first, second):
+    assert len(first) == len(second)
+    for a, b in zip(first, second, strict=True):
+        np.testing.assert_array_equal(a.hand_positions, b.hand_positions)
+        np.testing.assert_array_equal(a.joint_positions, b.joint_positions)
+        np.testing.assert_array_equal(a.joint_torques, b.joint_torques)
+        assert a.perturbation.seed == b.perturbation.seed
+
+
+@pytest.mark.parametrize("name", robots.list_robots())
+def test_repetitions_in_threads_are_the_repetitions_one_after_the_other(name, monkeypatch):
+    """Several repetitions run in MuJoCo's roll-out threads, each on its own MjData: the same
+    executions to the bit as on one thread, in the order of their seeds."""
+    robot = robots.get_robot(name)
+    trajectory = sweep(robot, duration=1.0)
+    monkeypatch.setattr(simulation, "PHYSICS_THREADS", 3)
+    threaded = simulate_repetitions(robot, trajectory, 5, seed=11)
+    monkeypatch.setattr(simulation, "PHYSICS_THREADS", 1)
+    alone = simulate_repetitions(robot, trajectory, 5, seed=11)
+    _same_executions(threaded, alone)
+    assert [e.perturbation.seed for e in threaded] == list(range(11, 16))
+    # Each repetition is its own: not one execution copied five times.
+    assert not np.array_equal(threaded[0].hand_positions, threaded[1].hand_positions)
+
+
+def test_chunked_roll_out_is_the_whole_one(monkeypatch):
+    """The roll-out runs in chunks with a cancellation check between them: each chunk goes on
+    from the last state of the one before, to the bit."""
+    robot = robots.get_robot("baxter")  # series-elastic: motor and link states both carry over
+    trajectory = sweep(robot, duration=1.0)
+    monkeypatch.setattr(simulation, "ROLLOUT_CHUNK", 10**6)
+    whole = simulate_repetitions(robot, trajectory, 2, seed=3)
+    monkeypatch.setattr(simulation, "ROLLOUT_CHUNK", 97)
+    chunked = simulate_repetitions(robot, trajectory, 2, seed=3)
+    _same_executions(chunked, whole)
 
 
 def test_perturbation_needs_a_seed_and_the_right_joints():
