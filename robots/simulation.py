@@ -206,11 +206,13 @@ def _joint_torques(sensors: np.ndarray, n: int, elastic: list[int]) -> np.ndarra
 
 ROLLOUT_CHUNK = 1000  # physics steps per roll-out call: a cancellation point every 2 s simulated
 # Repetitions of one batch simulated at once, each on its own MjData in MuJoCo's roll-out
-# thread pool. Every repetition starts from its own full state and a zero warm start, so the
-# states are the same to the bit as one after the other (a test checks);
-# ``bench/physics_threads.py``: 10 Baxter repetitions in 0.70x the time on this 2-core machine.
-# One repetition, the default, runs on the calling thread.
-PHYSICS_THREADS = os.cpu_count() or 1
+# thread pool: the cores this process may run on. Every repetition starts from its own full
+# state, whatever its MjData ran before, so the states are the same to the bit as one after
+# the other (a test checks); ``bench/physics_threads.py``: 10 repetitions in 0.63x the time
+# on this 2-core machine, 2 in 0.67-0.74x. One repetition, the default, runs on the calling
+# thread.
+PHYSICS_THREADS = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
+    os.cpu_count() or 1)
 
 
 def _rollout(models, workspace: _Workspace, states: np.ndarray, setpoints: np.ndarray):
