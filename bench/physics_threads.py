@@ -5,7 +5,12 @@ repetitions of the same plans (frontal and oblique lines, a careful and a not-ca
 synthetic profile), one thread against the shipped setting, interleaved, best of
 ``--repeat``; and whether the executions are equal to the bit.
 
-    .venv/bin/python bench/physics_threads.py [--repeat 9]
+``--load``: instead, a real ``gesto serve`` (1 worker, its 2 compute threads) under 8
+concurrent clients of 5-repetition validated requests for ``--duration`` seconds, with
+``GESTO_PHYSICS_THREADS`` 1 (the service's default) and 2, in interleaved rounds: what the
+roll-out threads do to a loaded server's throughput.
+
+    .venv/bin/python bench/physics_threads.py [--repeat 9] [--load [--rounds 2 --duration 20]]
 """
 
 from __future__ import annotations
@@ -30,6 +35,33 @@ def equal(first, second) -> bool:
                for a, b in zip(first, second, strict=True))
 
 
+LOAD_BODY = {"robot": "baxter", "plane": "frontal", "style": "careful", "validate": True,
+             "repetitions": 5}
+
+
+def under_load(rounds: int, duration: float) -> None:
+    import asyncio
+
+    sys.path.insert(0, str(ROOT / "bench"))
+    from load import run_load
+
+    from generative.checkpoint import DEFAULT_CHECKPOINT
+    from service.localserver import serve
+
+    print(f"gesto serve, 1 worker, 8 clients of {LOAD_BODY['repetitions']}-repetition "
+          f"validated requests, {duration:g} s a run (bare wire client)")
+    print(f"{'round':>5} {'physics threads':>15} {'requests/s':>10} {'p50 [ms]':>9} "
+          f"{'server cores':>12} {'errors':>6}")
+    for round_ in range(rounds):
+        for threads in (1, 2):
+            with serve(DEFAULT_CHECKPOINT, env={"GESTO_PHYSICS_THREADS": str(threads)}) as (
+                    url, process):
+                result = asyncio.run(run_load(url, 8, duration, warmup=4.0, body=LOAD_BODY,
+                                              pid=process.pid, stagger=0.05, client="wire"))
+            print(f"{round_:>5} {threads:>15} {result['rps']:10.2f} {result['p50_ms']:9.0f} "
+                  f"{result['server_cpu_cores']:12.2f} {result['errors']:>6}", flush=True)
+
+
 def main() -> None:
     from planning_cases import lognormal, minimum_jerk
 
@@ -40,7 +72,13 @@ def main() -> None:
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=9)
+    parser.add_argument("--load", action="store_true", help="a loaded server instead")
+    parser.add_argument("--rounds", type=int, default=2)
+    parser.add_argument("--duration", type=float, default=20.0)
     args = parser.parse_args()
+    if args.load:
+        under_load(args.rounds, args.duration)
+        return
     single_threaded_kernels()
     shipped = simulation.PHYSICS_THREADS
     print(f"simulate_repetitions(), best of {args.repeat}, 1 thread / {shipped} threads "

@@ -215,6 +215,17 @@ PHYSICS_THREADS = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity
     os.cpu_count() or 1)
 
 
+def set_physics_threads(count: int) -> None:
+    """Simulate at most ``count`` repetitions of one batch at once (``PHYSICS_THREADS``). The
+    service sets 1 (``GESTO_PHYSICS_THREADS``): its computations already run in parallel, and
+    under load the roll-out threads cost it 5-18% of its throughput
+    (``bench/physics_threads.py --load``)."""
+    global PHYSICS_THREADS
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise RobotError(f"physics threads: a positive integer, got {count!r}")
+    PHYSICS_THREADS = count
+
+
 def _rollout(models, workspace: _Workspace, states: np.ndarray, setpoints: np.ndarray):
     """``mujoco.rollout`` over every model, in chunks of ``ROLLOUT_CHUNK`` steps, each chunk
     starting from the last state of the one before, with a ``cancellation.check()`` between

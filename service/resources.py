@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import robots
 from generative import CarefulnessClassifier, Sampler
 from generative.style_judge import StyleJudge
+from robots import simulation
 from service.settings import Settings
 
 log = logging.getLogger("gesto.service")
@@ -68,6 +69,9 @@ def single_threaded_kernels() -> None:
 def load_resources(settings: Settings) -> Resources:
     started = time.perf_counter()
     single_threaded_kernels()
+    # Repetitions one after the other: requests run in parallel already (compute threads,
+    # workers), and roll-out threads on top cost throughput under load.
+    simulation.set_physics_threads(settings.physics_threads)
     sampler = Sampler.load(settings.model_path)
     classifier = CarefulnessClassifier.load(settings.classifier_path or settings.model_path)
     style_judge = StyleJudge.shipped()  # fitted on the shipped human data (about 1.5 s)

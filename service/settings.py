@@ -34,6 +34,9 @@ class Settings(BaseSettings):
                                  "per worker process")
     compute_queue: int = Field(32, ge=0, le=1000, description="computations waiting for a "
                                "thread, per worker process; beyond them: 503 Retry-After")
+    physics_threads: int = Field(1, ge=1, le=64, description="repetitions of one computation "
+                                 "simulated at once (MuJoCo's roll-out threads); 1: the "
+                                 "computations already run in parallel")
     max_connections: int = Field(256, ge=1, description="open connections per worker process "
                                  "(uvicorn limit_concurrency); beyond them: 503")
     keep_alive: float = Field(5.0, gt=0, description="idle keep-alive connections are closed "

@@ -8,7 +8,9 @@ import json
 import httpx
 import pytest
 
+import robots
 from service.localserver import serve
+from service.settings import Settings
 
 BASE = {"robot": "baxter", "plane": "frontal", "style": "careful", "validate": False}
 NON_FINITE = ["NaN", "Infinity", "-Infinity", "1e309"]
@@ -303,3 +305,20 @@ def test_silent_half_sent_and_idle_connections_are_closed(model_path):
         assert closed_within(b"", 3.0)
         assert closed_within(b"GET /healthz HTTP/1.1\r\nHost: x\r\n", 3.0)  # no blank line
         assert closed_within(b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n", 3.0)  # idle after
+
+
+def test_the_service_simulates_repetitions_on_one_thread_unless_told(client, monkeypatch):
+    """Requests run in parallel already; roll-out threads on top cost a loaded server
+    throughput, so the service keeps them to ``GESTO_PHYSICS_THREADS`` (1 by default)."""
+    from pydantic import ValidationError
+
+    from robots import simulation
+
+    assert simulation.PHYSICS_THREADS == 1  # set when the service loaded its resources
+    monkeypatch.setenv("GESTO_PHYSICS_THREADS", "3")
+    assert Settings().physics_threads == 3
+    with pytest.raises(ValidationError, match="physics_threads"):
+        Settings(physics_threads=0)
+    for wrong in (0, -1, 1.5, True):
+        with pytest.raises(robots.RobotError, match="physics threads"):
+            simulation.set_physics_threads(wrong)
