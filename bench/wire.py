@@ -1,13 +1,13 @@
-"""A bare HTTP/1.1 client for the benches: one keep-alive connection, a JSON body per request,
-the response read by its Content-Length; nothing else (no pool, no header objects, no
-decoding).
+"""A lean HTTP/1.1 client for the benches: h11's protocol state machine (the one uvicorn and
+httpcore are built on) over one kept socket, a JSON body per request; no pool, no header
+objects, no decoding.
 
 Why: on this 2-core machine the client and the server share the cores. On validated
-trajectory requests (``bench/service_bench.py``, 2026-12-18) httpx took 1.8-2.7 ms of the
-client's CPU a request on one kept connection and 2.3-4.0 ms when each request opened its
-own, against 0.4-0.6 ms for this client: as much as the service's own HTTP overhead, and
-under load taken from the server being measured. The benches print this client beside
-httpx.
+trajectory requests (``bench/service_bench.py``, three runs on 2026-12-18) httpx took
+1.2-2.7 ms of the client's CPU a request on one kept connection and 1.9-4.0 ms when each
+request opened its own, against 0.4-0.6 ms for this client: as much as the service's own
+HTTP overhead, and under load taken from the server being measured. The benches print this
+client beside httpx.
 """
 
 from __future__ import annotations
@@ -18,9 +18,11 @@ import json
 import socket
 from urllib.parse import urlsplit
 
+import h11
+
 
 class WireError(ConnectionError):
-    """The connection closed or answered something that is not an HTTP/1.1 response."""
+    """The connection closed mid-response, or the server broke HTTP/1.1."""
 
 
 def _address(url: str) -> tuple[str, int]:
@@ -30,34 +32,51 @@ def _address(url: str) -> tuple[str, int]:
     return parts.hostname, parts.port or 80
 
 
-def _request(host: str, path: str, body: dict, headers: dict | None) -> bytes:
-    payload = json.dumps(body).encode()
-    lines = [f"POST {path} HTTP/1.1", f"Host: {host}", "Content-Type: application/json",
-             f"Content-Length: {len(payload)}",
-             *(f"{k}: {v}" for k, v in (headers or {}).items())]
-    return ("\r\n".join(lines) + "\r\n\r\n").encode() + payload
+class _Exchange:
+    """One connection's h11 state: the bytes of a request, then the response from the bytes
+    received; ``reusable`` once a response is complete and neither side closes."""
 
+    def __init__(self, host: str, headers: dict | None):
+        self.host, self.headers = host, list((headers or {}).items())
+        self.connection = h11.Connection(h11.CLIENT)
+        self.status: int | None = None
+        self.parts: list[bytes] = []
 
-def _head(raw: bytes) -> tuple[int, int, bool]:
-    """Status, Content-Length and whether the server closes the connection after it."""
-    status_line, *fields = raw.decode("latin-1").split("\r\n")
-    version, _, rest = status_line.partition(" ")
-    if not version.startswith("HTTP/1."):
-        raise WireError(f"not an HTTP/1.x response: {status_line!r}")
-    status = int(rest.split(" ", 1)[0])
-    length, close = None, False
-    for field in fields:
-        name, _, value = field.partition(":")
-        name = name.strip().lower()
-        if name == "content-length":
-            length = int(value)
-        elif name == "connection" and value.strip().lower() == "close":
-            close = True
-        elif name == "transfer-encoding":
-            raise WireError("a chunked response: this client reads Content-Length only")
-    if length is None:
-        raise WireError("a response without Content-Length")
-    return status, length, close
+    def request(self, path: str, body: dict) -> bytes:
+        payload = json.dumps(body).encode()
+        head = h11.Request(method="POST", target=path, headers=[
+            ("Host", self.host), ("Content-Type", "application/json"),
+            ("Content-Length", str(len(payload))), *self.headers])
+        send = self.connection.send
+        self.status, self.parts = None, []
+        return send(head) + send(h11.Data(data=payload)) + send(h11.EndOfMessage())
+
+    def take(self, data: bytes) -> tuple[int, bytes] | None:
+        """Feed the bytes received (b"" when the server closed): the status and body once
+        the response is complete, else None."""
+        self.connection.receive_data(data)
+        try:
+            while True:
+                event = self.connection.next_event()
+                if event is h11.NEED_DATA:
+                    return None
+                if isinstance(event, h11.Response):
+                    self.status = event.status_code
+                elif isinstance(event, h11.Data):
+                    self.parts.append(event.data)
+                elif isinstance(event, h11.EndOfMessage):
+                    return self.status, b"".join(self.parts)
+                elif isinstance(event, h11.ConnectionClosed):
+                    raise WireError("the server closed the connection mid-response")
+        except h11.RemoteProtocolError as error:
+            raise WireError(f"the server closed the connection mid-response ({error})") \
+                from error
+
+    def reusable(self) -> bool:
+        if self.connection.our_state is h11.DONE and self.connection.their_state is h11.DONE:
+            self.connection.start_next_cycle()
+            return True
+        return False
 
 
 class WireClient:
@@ -68,36 +87,29 @@ class WireClient:
         self.host, self.port = _address(url)
         self.timeout, self.headers = timeout, headers
         self._socket: socket.socket | None = None
-        self._buffer = b""
+        self._exchange: _Exchange | None = None
 
     def post(self, path: str, body: dict) -> tuple[int, bytes]:
         if self._socket is None:
             self._socket = socket.create_connection((self.host, self.port), self.timeout)
             self._socket.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-            self._buffer = b""
-        self._socket.sendall(_request(self.host, path, body, self.headers))
-        while b"\r\n\r\n" not in self._buffer:
-            self._receive()
-        head, self._buffer = self._buffer.split(b"\r\n\r\n", 1)
-        status, length, close = _head(head)
-        while len(self._buffer) < length:
-            self._receive()
-        content, self._buffer = self._buffer[:length], self._buffer[length:]
-        if close:
+            self._exchange = _Exchange(self.host, self.headers)
+        try:
+            self._socket.sendall(self._exchange.request(path, body))
+            answer = None
+            while answer is None:
+                answer = self._exchange.take(self._socket.recv(1 << 16))
+        except BaseException:
             self.close()
-        return status, content
-
-    def _receive(self) -> None:
-        chunk = self._socket.recv(1 << 16)
-        if not chunk:
+            raise
+        if not self._exchange.reusable():
             self.close()
-            raise WireError("the server closed the connection mid-response")
-        self._buffer += chunk
+        return answer
 
     def close(self) -> None:
         if self._socket is not None:
             self._socket.close()
-            self._socket = None
+            self._socket = self._exchange = None
 
     def __enter__(self) -> WireClient:
         return self
@@ -113,29 +125,32 @@ class AsyncWireClient:
         self.host, self.port = _address(url)
         self.headers = headers
         self._streams: tuple[asyncio.StreamReader, asyncio.StreamWriter] | None = None
+        self._exchange: _Exchange | None = None
 
     async def post(self, path: str, body: dict) -> tuple[int, bytes]:
         if self._streams is None:
             self._streams = await asyncio.open_connection(self.host, self.port)
             self._streams[1].get_extra_info("socket").setsockopt(
                 socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
+            self._exchange = _Exchange(self.host, self.headers)
         reader, writer = self._streams
-        writer.write(_request(self.host, path, body, self.headers))
+        exchange = self._exchange
+        writer.write(exchange.request(path, body))
         try:
-            head = await reader.readuntil(b"\r\n\r\n")
-            status, length, close = _head(head[:-4])
-            content = await reader.readexactly(length)
-        except (asyncio.IncompleteReadError, asyncio.LimitOverrunError) as error:
+            answer = None
+            while answer is None:
+                answer = exchange.take(await reader.read(1 << 16))
+        except BaseException:
             await self.close()
-            raise WireError("the server closed the connection mid-response") from error
-        if close:
+            raise
+        if not exchange.reusable():
             await self.close()
-        return status, content
+        return answer
 
     async def close(self) -> None:
         if self._streams is not None:
             writer = self._streams[1]
-            self._streams = None
+            self._streams = self._exchange = None
             writer.close()
             with contextlib.suppress(OSError):
                 await writer.wait_closed()

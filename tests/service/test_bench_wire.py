@@ -73,6 +73,33 @@ def test_wire_client_reports_a_connection_cut_mid_response():
     asyncio.run(main())
 
 
+def test_wire_client_reconnects_when_the_server_closes_after_a_response():
+    async def main():
+        opened = 0
+
+        async def once(reader, writer):  # one answer per connection, then closed
+            nonlocal opened
+            opened += 1
+            await reader.readuntil(b"\r\n\r\n")
+            await reader.readexactly(2)  # the body, {}
+            writer.write(b"HTTP/1.1 200 OK\r\nContent-Length: 2\r\nConnection: close\r\n\r\nok")
+            await writer.drain()
+            writer.close()
+
+        server = await asyncio.start_server(once, "127.0.0.1", 0)
+        url = f"http://127.0.0.1:{server.sockets[0].getsockname()[1]}"
+        async with server:
+            def sync_posts():
+                with WireClient(url) as client:
+                    return [client.post("/x", {}) for _ in range(2)]
+            assert await asyncio.to_thread(sync_posts) == [(200, b"ok")] * 2
+            async with AsyncWireClient(url) as client:
+                assert [await client.post("/x", {}) for _ in range(2)] == [(200, b"ok")] * 2
+        return opened
+
+    assert asyncio.run(main()) == 4  # a new connection for every request
+
+
 def test_load_generator_counts_wire_requests(live):
     result = asyncio.run(run_load(live, 2, 1.5, body=PROFILE, path="/v1/profiles",
                                   client="wire"))
