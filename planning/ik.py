@@ -8,7 +8,10 @@ towards the start configuration in the Jacobian's null space. The solutions are 
 cubic spline in arc length (toppra's ``SplineInterpolator``), which gives q'(s) and q''(s).
 
 A hand-written solver, because the chosen dependencies ship none for a fixed-orientation
-path with joint limits: pink or mink would do it on a QP, at the cost of two more packages.
+path with joint limits. pink or mink would do it on a QP, at the cost of two more packages
+and four to five times the time: the same nodes, warm starts, tolerance, posture pull and
+limits take mink 2.34 U and pink 3.12 U against this solver's 0.64 U
+(``bench/ik_libraries.py``, medians over Baxter and iCub x 3 planes).
 """
 
 from __future__ import annotations
