@@ -98,12 +98,12 @@ def main() -> None:
                     runs = {}
                     for _ in range(args.repeat):
                         for threads in (1, shipped):
-                            simulation.PHYSICS_THREADS = threads
+                            simulation.set_physics_threads(threads)
                             started = time.perf_counter()
                             runs[threads] = simulation.simulate_repetitions(
                                 robot, trajectory, repetitions, seed=0)
                             times[threads].append(time.perf_counter() - started)
-                    simulation.PHYSICS_THREADS = shipped
+                    simulation.set_physics_threads(shipped)
                     one, many = min(times[1]), min(times[shipped])
                     alone.append(one * 1e3)
                     threaded.append(many * 1e3)
@@ -113,7 +113,7 @@ def main() -> None:
                       f"{statistics.median(threaded):15.2f} {statistics.median(ratios):6.2f} "
                       f"{'yes' if same else 'NO':>6}", flush=True)
     finally:
-        simulation.PHYSICS_THREADS = shipped
+        simulation.set_physics_threads(shipped)
 
 
 if __name__ == "__main__":
