@@ -1,18 +1,22 @@
-# gesto's HTTP service: CPU build of torch, a non-root user, a health check.
+# gesto's HTTP service: the locked libraries (CPU build of torch), a non-root user, a health check.
 FROM python:3.11-slim
 
 ENV PIP_NO_CACHE_DIR=1 PIP_DISABLE_PIP_VERSION_CHECK=1 PYTHONUNBUFFERED=1
 RUN useradd --create-home --uid 10001 gesto
 WORKDIR /app
 
-# torch first, from PyTorch's CPU index (PyPI's default build pulls several GB of CUDA).
-RUN pip install --index-url https://download.pytorch.org/whl/cpu torch==2.13.0
+# The service's part of the lock, every file checked against its hash; torch's CPU build
+# (torch==2.13.0+cpu) comes from PyTorch's CPU index (PyPI's default build is CUDA's).
+COPY requirements-serve.lock ./
+RUN pip install --require-hashes --no-deps -r requirements-serve.lock \
+        --extra-index-url https://download.pytorch.org/whl/cpu
 COPY pyproject.toml README.md ./
 COPY robots ./robots
 COPY planning ./planning
 COPY generative ./generative
 COPY service ./service
-RUN pip install . && python -c "import robots, generative, planning, service.app"
+RUN pip install --no-deps --no-build-isolation . && pip check \
+    && python -c "import robots, generative, planning, service.app"
 
 USER gesto
 ENV GESTO_HOST=0.0.0.0 GESTO_PORT=8000 GESTO_WORKERS=2

@@ -204,7 +204,12 @@ def _joint_torques(sensors: np.ndarray, n: int, elastic: list[int]) -> np.ndarra
     return torques
 
 
-ROLLOUT_CHUNK = 1000  # physics steps per roll-out call: a cancellation point every 2 s simulated
+# Each repetition is rolled out whole, in one ``mujoco.rollout`` call: a call restarts
+# MuJoCo's constraint solver from a zero warm start (rollout.cc, when no ``initial_warmstart``
+# is given, and the qacc to give is not among its outputs), so cutting a roll-out in time
+# would change the physics at every cut (by up to 7e-7 on the Panda's 1 ms steps). The
+# cancellation points are between groups of repetitions: the longest trajectory (10 s, at
+# 1 ms a step, the Panda) rolls out in 0.1 s here, the others in under 0.05 s.
 # Repetitions of one batch simulated at once, each on its own MjData in MuJoCo's roll-out
 # thread pool: the cores this process may run on. Every repetition starts from its own full
 # state, whatever its MjData ran before, so the states are the same to the bit as one after
@@ -227,25 +232,25 @@ def set_physics_threads(count: int) -> None:
 
 
 def _rollout(models, workspace: _Workspace, states: np.ndarray, setpoints: np.ndarray):
-    """``mujoco.rollout`` over every model, in chunks of ``ROLLOUT_CHUNK`` steps, each chunk
-    starting from the last state of the one before, with a ``cancellation.check()`` between
-    chunks, on the workspace's scratch data (reset first, so each starts as a fresh one) and
-    its thread pool. Chunked and whole roll-outs give the same states (a test checks)."""
+    """``mujoco.rollout`` of every model over all of ``setpoints``, as many repetitions at a
+    time as there are threads, with a ``cancellation.check()`` before each group, on the
+    workspace's scratch data (reset first, so each starts as a fresh one) and its thread
+    pool. Each repetition's result depends on its model and state alone, not on the group it
+    ran in (a test checks)."""
     threads = max(1, min(len(models), PHYSICS_THREADS))
     data, runner = workspace.threads(threads)
     for scratch in data:
         mujoco.mj_resetData(models[0], scratch)
     outputs, sensor_parts = [], []
-    initial = states
-    for start in range(0, setpoints.shape[0], ROLLOUT_CHUNK):
+    for start in range(0, len(models), threads):
         cancellation.check()
-        control = setpoints[start:start + ROLLOUT_CHUNK]
+        group = models[start:start + threads]
         state_out, sensors = runner.rollout(
-            models, data, initial, np.broadcast_to(control, (len(models), *control.shape)).copy())
+            group, data, states[start:start + threads],
+            np.broadcast_to(setpoints, (len(group), *setpoints.shape)).copy())
         outputs.append(state_out)
         sensor_parts.append(sensors)
-        initial = state_out[:, -1]
-    return np.concatenate(outputs, axis=1), np.concatenate(sensor_parts, axis=1)
+    return np.concatenate(outputs, axis=0), np.concatenate(sensor_parts, axis=0)
 
 
 def _check(robot: Robot, trajectory: Trajectory) -> None:

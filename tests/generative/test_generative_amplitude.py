@@ -82,12 +82,35 @@ def dataset():
     return load_dataset()
 
 
-def test_a_refit_reproduces_the_calibration_stored_in_the_shipped_checkpoint(shipped, dataset):
-    refit = recalibrate(shipped, dataset)["amplitude"]
+# The sampled peak laws are fitted to float32 draws of the network: they are not
+# bit-reproducible across machines. With another CPU's arithmetic (torch's default kernels,
+# numpy's baseline SIMD, OpenBLAS's Sandybridge kernels) a refit moves them by at most 1.1e-7,
+# on this machine by 4.6e-8 from those the shipped checkpoint stores (fitted on another);
+# the same fit on another draw of the noise (another seed) moves them by 0.1
+# (``bench/fixture_tolerances.py``). 1e-5 is 90 times the first and 1e4 times under the last.
+REFIT_TOLERANCE = 1e-5
+
+
+def _refit_matches(stored: dict, refit: dict) -> None:
     for part in ("real", "sampled"):
-        for stored, again in zip(shipped["amplitude"][part], refit[part], strict=True):
-            for key, value in stored.items():
-                assert again[key] == pytest.approx(value, abs=1e-9), (part, key)
+        for style, (before, again) in enumerate(zip(stored[part], refit[part], strict=True)):
+            for key, value in before.items():
+                assert abs(again[key] - value) <= REFIT_TOLERANCE, (
+                    f"{part}[{style}].{key}: {again[key]!r}, stored {value!r}")
+
+
+def test_a_refit_reproduces_the_calibration_stored_in_the_shipped_checkpoint(shipped, dataset):
+    _refit_matches(shipped["amplitude"], recalibrate(shipped, dataset)["amplitude"])
+
+
+def test_a_refit_on_other_draws_is_told_from_the_stored_calibration(shipped, dataset,
+                                                                     monkeypatch):
+    from generative import amplitude
+
+    monkeypatch.setattr(amplitude.fit_calibration, "__defaults__",
+                        (amplitude.CALIBRATION_DRAWS, amplitude.CALIBRATION_SEED - 1))
+    with pytest.raises(AssertionError, match=r"sampled\[\d\]"):
+        _refit_matches(shipped["amplitude"], recalibrate(shipped, dataset)["amplitude"])
 
 
 def test_recalibrating_on_another_dataset_is_refused(shipped, dataset):

@@ -1,16 +1,37 @@
 """A fixed set of validated plans whose outputs are stored (``tests/fixtures/hot_path.npz``),
-so that work on the hot path (issue 17) is checked to change no behaviour: trajectories within
-1e-6 rad, tracking metrics within 1e-6.
+so that work on the hot path (issue 17) is checked to change no behaviour.
 
 The profiles are the tests' synthetic shapes, not the generator's, so a retrained model does
-not move the fixture. Regenerate it only in a commit that changes behaviour on purpose, and say
-why in that commit:
+not move the fixture. Regenerate it only in a commit that changes behaviour on purpose (or
+upgrades the lock), and say why in that commit:
 
     .venv/bin/python tests/planning/hot_path_cases.py --write
+
+Tolerances (``TOLERANCES``), measured by ``bench/fixture_tolerances.py`` over every case
+(``results/fixture_tolerances.txt``):
+
+- Under the lock the stored values come back to the bit on this machine, and within 4.4e-10
+  (rad/s^2; 3.4e-12 rad, 1.7e-12 m of simulated hand, 4.8e-12 on a metric) with another CPU's
+  arithmetic: numpy's baseline SIMD, OpenBLAS's Sandybridge kernels, torch's default kernels.
+  The physics does not amplify a small difference: every start moved by 1e-9 rad moves the
+  simulated hand by at most 2.4e-9 m and a metric by 1.1e-7.
+- A change of behaviour moves every case far more: one servo gain 1 % higher moves each
+  case's simulated hand or metrics by 1.6e-5 or more (the hand by up to 1.3e-4 m); an IK grid
+  of 1.1 cm instead of 1 cm changes each case's trajectory (its length, or its values by
+  3.6e-3 or more). Both are tested to fail (``test_planning_fixture.py``).
+- 1e-6 (rad, rad/s, rad/s^2, s, m, and each metric) lies between: over 2000 times the other
+  CPU's difference and 9 times the metrics' response to a 1e-9 rad start, 16 times under the
+  smallest change of behaviour. A micrometre of hand position is far below what the
+  validation predicts (the sensor noise alone is 0.5 mm).
+
+A library upgrade can move them more than that (mujoco 3.14 to 4.2 moved Baxter's simulated
+hand by up to 0.7 mm): the failure names the libraries that changed since the fixture was
+written.
 """
 
 from __future__ import annotations
 
+import contextlib
 import sys
 from pathlib import Path
 
@@ -21,7 +42,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 sys.path.insert(0, str(Path(__file__).parents[1]))
 sys.path.insert(0, str(Path(__file__).parents[2]))
 from planning_cases import lognormal, minimum_jerk
-from stored_outputs import command, save
+from stored_outputs import command, compare, save
 
 FIXTURE = Path(__file__).parents[1] / "fixtures" / "hot_path.npz"
 # (robot, goal, profile, mode): every robot, both styles' shapes, plane and target goals, and
@@ -39,6 +60,8 @@ CASES = [
     ("baxter", "target", "not_careful", "closest"),
     ("icub", "target", "careful", "closest"),
 ]
+TOLERANCES = {"time": 1e-6, "positions": 1e-6, "velocities": 1e-6, "accelerations": 1e-6,
+              "executed": 1e-6, "metrics": 1e-6}
 METRICS = ("pearson", "pearson_desired", "pearson_aligned", "peak_desired", "peak_planned",
            "peak_executed", "peak_ratio", "delay", "speed_rmse", "path_deviation",
            "torque_fraction")
@@ -77,6 +100,47 @@ def run(case) -> dict[str, np.ndarray]:
 
 def key(case) -> str:
     return "-".join(case)
+
+
+def check(case, now: dict[str, np.ndarray], stored) -> None:
+    """``now`` (``run(case)``) is the stored plan within ``TOLERANCES``, or an AssertionError
+    naming the field, the difference and what changed."""
+    for field, atol in TOLERANCES.items():
+        compare(now[field], stored[f"{key(case)}/{field}"], atol, f"{key(case)} {field}", stored)
+
+
+@contextlib.contextmanager
+def one_gain_changed(factor: float = 1.01):
+    """The first joint's servo (kp and kv) ``factor`` times its spec's, on every robot: a
+    change of the simulated controller that the plan does not see."""
+    import robots.simulation as simulation
+
+    original = simulation._perturbed
+
+    def perturbed(nominal, p, model):
+        model = original(nominal, p, model)
+        model.actuator_gainprm[0, 0] *= factor
+        model.actuator_biasprm[0, 1:3] *= factor
+        return model
+
+    simulation._perturbed = perturbed
+    try:
+        yield
+    finally:
+        simulation._perturbed = original
+
+
+@contextlib.contextmanager
+def grid_spacing(step: float = 0.011):
+    """The IK along the path on a grid of ``step`` [m] instead of the paper's 1 cm."""
+    from planning import ik
+
+    defaults = ik.joint_path.__defaults__
+    ik.joint_path.__defaults__ = (ik.IKOptions(grid_step=step), *defaults[1:])
+    try:
+        yield
+    finally:
+        ik.joint_path.__defaults__ = defaults
 
 
 def write() -> None:

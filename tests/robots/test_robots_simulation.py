@@ -177,16 +177,28 @@ def test_repetitions_in_threads_are_the_repetitions_one_after_the_other(name, mo
     assert not np.array_equal(threaded[0].hand_positions, threaded[1].hand_positions)
 
 
-def test_chunked_roll_out_is_the_whole_one(monkeypatch):
-    """The roll-out runs in chunks with a cancellation check between them: each chunk goes on
-    from the last state of the one before, to the bit."""
-    robot = robots.get_robot("baxter")  # series-elastic: motor and link states both carry over
-    trajectory = sweep(robot, duration=1.0)
-    monkeypatch.setattr(simulation, "ROLLOUT_CHUNK", 10**6)
-    whole = simulate_repetitions(robot, trajectory, 2, seed=3)
-    monkeypatch.setattr(simulation, "ROLLOUT_CHUNK", 97)
-    chunked = simulate_repetitions(robot, trajectory, 2, seed=3)
-    _same_executions(chunked, whole)
+@pytest.mark.parametrize("name", ["baxter", "panda"])
+def test_a_repetition_is_the_same_whatever_group_it_rolls_out_in(name, monkeypatch):
+    """Repetitions roll out in groups of as many as there are threads, with a cancellation
+    check between groups; each is rolled out whole (a roll-out call restarts the constraint
+    solver's warm start), so a repetition's execution is its own, to the bit, alone or beside
+    others. Baxter: series-elastic, motor and link states; the Panda: 1 ms steps."""
+    robot = robots.get_robot(name)
+    trajectory = sweep(robot, duration=2.5)  # longer than 2000 steps at either time step
+    monkeypatch.setattr(simulation, "PHYSICS_THREADS", 2)
+    grouped = simulate_repetitions(robot, trajectory, 3, seed=3)  # groups of 2, then 1
+    alone = [simulate(robot, trajectory, seed=3 + i, perturbation=True) for i in range(3)]
+    _same_executions(grouped, alone)
+
+
+def test_a_cancelled_computation_stops_before_its_roll_out():
+    from robots import cancellation
+
+    robot = robots.get_robot("ur5e")
+    token = cancellation.CancelToken()
+    token.cancel()
+    with cancellation.cancellable(token), pytest.raises(cancellation.Cancelled):
+        simulate_repetitions(robot, sweep(robot, duration=1.0), 2, seed=3)
 
 
 def test_perturbation_needs_a_seed_and_the_right_joints():

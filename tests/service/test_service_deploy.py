@@ -44,7 +44,8 @@ def test_compose_file_structure():
     assert ":?" in api["environment"]["GESTO_API_KEYS"]
     dockerfile = (ROOT / "Dockerfile").read_text()
     assert "USER gesto" in dockerfile and "HEALTHCHECK" in dockerfile
-    assert "download.pytorch.org/whl/cpu torch==2.13.0" in dockerfile
+    assert "--require-hashes --no-deps -r requirements-serve.lock" in dockerfile
+    assert "--extra-index-url https://download.pytorch.org/whl/cpu" in dockerfile
     if shutil.which("docker") and subprocess.run(["docker", "compose", "version"],
                                                  capture_output=True).returncode == 0:
         subprocess.run(["docker", "compose", "config", "--quiet"], cwd=ROOT, check=True,
