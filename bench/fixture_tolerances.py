@@ -37,8 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 for folder in (ROOT / "tests" / "generative", ROOT / "tests" / "planning", ROOT / "tests", ROOT):
     sys.path.insert(0, str(folder))
 
-OTHER_CPU = {"NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL",
-             "OPENBLAS_CORETYPE": "Sandybridge", "ATEN_CPU_CAPABILITY": "default"}
+from stored_outputs import OTHER_CPU  # noqa: E402
 
 
 def plans() -> dict[str, np.ndarray]:

@@ -6,15 +6,33 @@ from pathlib import Path
 
 import numpy as np
 
+from planning.errors import InvalidArgument
 from planning.metrics import common_time_speeds
 from planning.plan import Plan
+
+FIGURE_FORMATS = ("png", "svg", "pdf")  # a figure file's suffix names its format
+
+
+def figure_format(path) -> str:
+    """The format that the suffix of the file name ``path`` names, one of ``FIGURE_FORMATS``
+    (in any case: ``.PNG`` is png); ``InvalidArgument`` naming the accepted suffixes for any
+    other, so that a figure is never written in a format its name does not say."""
+    suffix = Path(path).suffix
+    if suffix[1:].lower() not in FIGURE_FORMATS:
+        accepted = ", ".join(f".{f}" for f in FIGURE_FORMATS)
+        got = f"it ends in {suffix!r}" if suffix else "it has no suffix"
+        raise InvalidArgument(f"cannot write the figure to {path}: {got}; the file name must "
+                              f"end in one of {accepted}")
+    return suffix[1:].lower()
 
 
 def plot_speeds(plan: Plan, path):
     """Desired, planned and envelope (TOPP-RA sdot_max at the planned position) end-effector
     speed against time [m/s vs s], with the spans where a joint runs at a limit shaded, and
-    the executed speed (mean and spread) when the plan was validated; written as a PNG to
-    ``path`` (a file name or a binary file object), which is returned."""
+    the executed speed (mean and spread) when the plan was validated; written to ``path``, a
+    file name in the format its suffix names (``figure_format``: PNG, SVG or PDF), or a
+    binary file object (PNG), which is returned."""
+    file_format = "png" if hasattr(path, "write") else figure_format(path)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -56,7 +74,7 @@ def plot_speeds(plan: Plan, path):
         ax.legend(loc="upper right", fontsize=9)
         ax.grid(alpha=0.3)
         out = path if hasattr(path, "write") else Path(path)
-        fig.savefig(out, dpi=120, format="png")
+        fig.savefig(out, dpi=120, format=file_format)
     finally:
         plt.close(fig)
     return out

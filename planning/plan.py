@@ -193,7 +193,8 @@ def plan(robot: Robot | str, plane: str | None, profile: Profile, mode: str = "c
         desired=desired, trajectory=retiming.trajectory, duration=retiming.duration,
         envelope=retiming.envelope, distortion=metrics, bindings=retiming.bindings,
         time_scale=search.slow_down if search is not None else retiming.time_scale,
-        warnings=tuple(plan_warnings(retiming, desired, metrics, search, readings)),
+        warnings=tuple(plan_warnings(retiming, desired, metrics, search, readings)
+                       + (checked.warnings() if checked is not None else [])),
         timings=MappingProxyType(timings), validation=checked, legibility=readings,
         orientation=orientation, largest_joint_step=joints.largest_step,
         step_joint=joints.step_joint, tilt=joints.tilt,

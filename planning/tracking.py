@@ -32,7 +32,117 @@ class Execution(Protocol):
     time: np.ndarray
     hand_positions: np.ndarray
     joint_positions: np.ndarray
+    joint_velocities: np.ndarray
     joint_torques: np.ndarray
+
+
+class Limits(Protocol):
+    """A robot's joint limits (``robots.JointLimits``), one entry per joint."""
+
+    position_lower: np.ndarray  # [rad]
+    position_upper: np.ndarray  # [rad]
+    velocity: np.ndarray  # [rad/s]
+    effort: np.ndarray  # [N m]
+
+
+LIMIT_QUANTITIES = ("position", "velocity", "effort")
+_UNITS = {"position": "rad", "velocity": "rad/s", "effort": "N m"}
+
+
+@dataclass(frozen=True)
+class LimitExceeded:
+    """A joint limit the simulated execution passed: which, the worst value, when.
+
+    ``value`` is the execution's worst value of the quantity (signed) and ``limit`` the bound
+    it passed, signed the same way: for a position the end of the range, for a velocity or a
+    torque the limit on its magnitude. ``repetitions`` counts the simulated repetitions that
+    passed it (1 for one execution; in a summary, of all of them).
+    """
+
+    joint: str
+    quantity: str  # "position", "velocity" or "effort" (the total actuator torque)
+    value: float  # [rad, rad/s or N m]
+    limit: float  # [the same]
+    time: float  # [s] since the trajectory's start
+    repetitions: int = 1
+
+    @property
+    def excess(self) -> float:
+        """How far past the limit [the quantity's unit], > 0."""
+        return abs(self.value) - abs(self.limit) if self.quantity != "position" else \
+            abs(self.value - self.limit)
+
+    @property
+    def ratio(self) -> float | None:
+        """|value| / |limit| for a velocity or a torque (None for a position)."""
+        return None if self.quantity == "position" else abs(self.value) / abs(self.limit)
+
+    def as_dict(self) -> dict:
+        return {"joint": self.joint, "quantity": self.quantity, "value": self.value,
+                "limit": self.limit, "excess": self.excess, "ratio": self.ratio,
+                "time": self.time, "repetitions": self.repetitions}
+
+    def describe(self) -> str:
+        unit = _UNITS[self.quantity]
+        if self.quantity == "position":
+            side = "upper" if self.value > self.limit else "lower"
+            what = (f"{self.joint} passes its {side} position limit ({self.limit:.3f} {unit}) "
+                    f"by {self.excess:.3g} {unit}")
+        else:
+            name = "torque" if self.quantity == "effort" else "velocity"
+            what = (f"{self.joint} {name} reaches {self.ratio:.2f} of its limit "
+                    f"({abs(self.limit):.3g} {unit})")
+        return f"{what} at t = {self.time:.2f} s"
+
+
+def limits_passed(joint_names, time: np.ndarray, execution: Execution,
+                  limits: Limits) -> tuple[LimitExceeded, ...]:
+    """Every joint limit ``execution`` passes, by joint and quantity, at its worst sample.
+
+    Any amount past a limit counts: a real controller saturates (effort), clips or faults
+    (velocity) or stops at the joint's end (position) there, so the prediction no longer holds
+    beyond it.
+    """
+    time = np.asarray(time, float)
+    q = np.asarray(execution.joint_positions, float)
+    found: list[LimitExceeded] = []
+    lower, upper = np.asarray(limits.position_lower), np.asarray(limits.position_upper)
+    below, above = lower - q, q - upper
+    magnitudes = {"velocity": (np.asarray(execution.joint_velocities, float),
+                               np.asarray(limits.velocity, float)),
+                  "effort": (np.asarray(execution.joint_torques, float),
+                             np.asarray(limits.effort, float))}
+    for j, name in enumerate(joint_names):
+        past = np.maximum(below[:, j], above[:, j])
+        if past.max() > 0.0:
+            k = int(np.argmax(past))
+            bound = lower[j] if below[k, j] > above[k, j] else upper[j]
+            found.append(LimitExceeded(name, "position", float(q[k, j]), float(bound),
+                                       float(time[k])))
+        for quantity, (values, limit) in magnitudes.items():
+            k = int(np.argmax(np.abs(values[:, j])))
+            if abs(values[k, j]) > limit[j]:
+                found.append(LimitExceeded(name, quantity, float(values[k, j]),
+                                           float(np.copysign(limit[j], values[k, j])),
+                                           float(time[k])))
+    return tuple(found)
+
+
+def merge_limits(per_execution) -> list[LimitExceeded]:
+    """The limits passed over several executions: each (joint, quantity) once, at its worst
+    execution, counting the executions that passed it; in the order first met."""
+    merged: dict[tuple[str, str], LimitExceeded] = {}
+    for found in per_execution:
+        for item in found:
+            key = (item.joint, item.quantity)
+            before = merged.get(key)
+            if before is None:
+                merged[key] = item
+                continue
+            worst = item if item.excess > before.excess else before
+            merged[key] = LimitExceeded(worst.joint, worst.quantity, worst.value, worst.limit,
+                                        worst.time, before.repetitions + item.repetitions)
+    return list(merged.values())
 
 
 @dataclass(frozen=True)
@@ -49,12 +159,14 @@ class TrackingMetrics:
     path_deviation: float  # [m]: largest distance of the executed hand from the planned path
     torque_fraction: float  # largest |torque| / effort limit over joints and time
     torque_joint: str  # the joint where that happens
-    limits_exceeded: tuple[str, ...]  # joints that left their position range
+    limits_exceeded: tuple[LimitExceeded, ...]  # every joint limit the execution passed
     legibility: float | None  # P(requested style) of the executed speed by the classifier
     legibility_style_judge: float | None  # ... by the second judge, if one was given
 
     def as_dict(self) -> dict:
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
+        out = dict(self.__dict__)
+        out["limits_exceeded"] = [item.as_dict() for item in self.limits_exceeded]
+        return out
 
 
 def tangential_speed(positions: np.ndarray, dt: float) -> np.ndarray:
@@ -206,16 +318,15 @@ def polyline_distance(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
 
 
 def tracking_metrics(desired: DesiredMotion, planned: JointTrajectory, execution: Execution,
-                     *, effort: np.ndarray | None = None, position_lower: np.ndarray | None = None,
-                     position_upper: np.ndarray | None = None,
+                     *, limits: Limits | None = None,
                      classifier: Classifier | None = None,
                      style: str | None = None,
                      judge: Classifier | None = None) -> TrackingMetrics:
     """Compare an execution with its plan and the desired profile.
 
-    ``effort`` [N m], ``position_lower``/``position_upper`` [rad] are the robot's limits for the
-    torque and joint-range checks; ``classifier`` with ``style`` ("careful" / "not_careful")
-    gives the legibility, ``judge`` (with the classifier) the second judge's.
+    ``limits`` (the robot's) give the torque fraction and every limit the execution passes
+    (``limits_passed``); ``classifier`` with ``style`` ("careful" / "not_careful") gives the
+    legibility, ``judge`` (with the classifier) the second judge's.
     """
     time = np.asarray(execution.time, float)
     if time.size < 3:
@@ -235,21 +346,14 @@ def tracking_metrics(desired: DesiredMotion, planned: JointTrajectory, execution
     lag = delay(v_planned, v_executed, dt)
     aligned = _shifted(v_executed, round(lag / dt))
 
-    torques = np.abs(np.asarray(execution.joint_torques))
-    if effort is not None:
-        fractions = torques / np.asarray(effort)[None, :]
+    exceeded: tuple[LimitExceeded, ...] = ()
+    if limits is not None:
+        fractions = np.abs(np.asarray(execution.joint_torques)) / np.asarray(limits.effort)
         worst = np.unravel_index(int(np.argmax(fractions)), fractions.shape)
         torque_fraction, torque_joint = float(fractions[worst]), planned.joint_names[worst[1]]
+        exceeded = limits_passed(planned.joint_names, time, execution, limits)
     else:
         torque_fraction, torque_joint = float("nan"), ""
-    exceeded: tuple[str, ...] = ()
-    if position_lower is not None and position_upper is not None:
-        q = np.asarray(execution.joint_positions)
-        tolerance = 1e-3
-        out = (q < np.asarray(position_lower) - tolerance) | (q > np.asarray(position_upper)
-                                                               + tolerance)
-        exceeded = tuple(name for name, bad in zip(planned.joint_names, out.any(axis=0),
-                                                   strict=True) if bad)
     legible = second = None
     if classifier is not None:
         legible = legibility(classifier(v_executed, dt), style)
@@ -293,7 +397,7 @@ def median_metrics(metrics: list[TrackingMetrics]) -> dict:
         if name in medians:
             out[name] = None if name in missing else medians[name]
         elif name == "limits_exceeded":
-            out[name] = sorted({j for m in metrics for j in m.limits_exceeded})
+            out[name] = merge_limits(m.limits_exceeded for m in metrics)
         else:
             out[name] = value
     return out

@@ -19,6 +19,12 @@ from robots import Robot
 from robots.simulation import Execution, simulate_batch, simulate_repetitions
 
 MAX_REPETITIONS = 100
+# What passing each limit means on the real robot (docs/validation.md, "Limits passed").
+CONSEQUENCE = {
+    "effort": "a real arm's motor saturates there, so it lags the plan more than predicted",
+    "velocity": "a real controller clips or stops a joint moving this fast",
+    "position": "a real joint stops at the end of its range",
+}
 
 
 @dataclass(frozen=True)
@@ -31,6 +37,13 @@ class Validation:
     @property
     def time(self) -> np.ndarray:
         return self.executions[0].time
+
+    def warnings(self) -> list[str]:
+        """One sentence for each joint limit the simulated executions pass."""
+        n = len(self.executions)
+        return [f"in simulation, {item.describe()}"
+                f"{'' if n == 1 else f' ({item.repetitions} of {n} repetitions)'}: "
+                f"{CONSEQUENCE[item.quantity]}" for item in self.median["limits_exceeded"]]
 
     def executed_speeds(self) -> np.ndarray:
         """Executed hand speed [m/s] of every repetition, shape (repetitions, k)."""
@@ -70,10 +83,8 @@ def validate(robot: Robot, desired: DesiredMotion, trajectory: JointTrajectory,
                                     [Perturbation.none(robot.dof)] * repetitions)
     limits = robot.limits
     metrics = tuple(
-        tracking_metrics(desired, trajectory, e, effort=limits.effort,
-                         position_lower=limits.position_lower,
-                         position_upper=limits.position_upper,
-                         classifier=classifier, style=style, judge=judge)
+        tracking_metrics(desired, trajectory, e, limits=limits, classifier=classifier,
+                         style=style, judge=judge)
         for e in executions
     )
     return Validation(tuple(executions), metrics, median_metrics(list(metrics)),

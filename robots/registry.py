@@ -1,6 +1,10 @@
 """The robots: the shipped specs, and the user's own from ``GESTO_ROBOTS_DIR``, each robot
 built once per process.
 
+Names are matched ignoring case (``Baxter`` is ``baxter``); an unknown one raises
+``UnknownRobot`` suggesting the closest names. ``robot_name`` checks a name without building
+anything, so a command line can refuse a typo before it loads a model.
+
 A user folder adds robots beside the shipped ones; it never replaces one (a user spec named
 like a shipped robot is a problem, reported), and a spec that does not load is left out and
 reported by ``spec_problems``, so one bad file never stops the others.
@@ -10,6 +14,7 @@ from __future__ import annotations
 
 import os
 import threading
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -74,19 +79,47 @@ def spec_problems() -> list[SpecProblem]:
     return _scan()[1]
 
 
-def get_robot(name: str) -> Robot:
-    """The robot called ``name``, with its Pinocchio and MuJoCo models built on first use.
+def lookup_name(name: object, known: Iterable[str]) -> str | None:
+    """The name of ``known`` that ``name`` is, ignoring case (``Baxter``: ``baxter``), or None.
 
-    Raises ``UnknownRobot`` listing the known names, ``InvalidSpec`` for a user spec whose
-    URDF does not match it.
+    An exact match wins; a name that matches several only by case (``Arm`` among ``arm`` and
+    ``ARM``) matches none.
+    """
+    if not isinstance(name, str):
+        return None
+    known = list(known)
+    if name in known:
+        return name
+    folded = [k for k in known if k.casefold() == name.casefold()]
+    return folded[0] if len(folded) == 1 else None
+
+
+def robot_name(name: object) -> str:
+    """The robot's own name for ``name`` (see ``lookup_name``), from the spec files alone:
+    nothing is built. Raises ``UnknownRobot`` suggesting the closest names."""
+    files = _scan()[0]
+    found = lookup_name(name, files)
+    if found is None:
+        raise UnknownRobot(name, sorted(files))
+    return found
+
+
+def get_robot(name: str) -> Robot:
+    """The robot called ``name`` (in any case), with its Pinocchio and MuJoCo models built on
+    first use.
+
+    Raises ``UnknownRobot`` suggesting the closest names and listing the known ones,
+    ``InvalidSpec`` for a user spec whose URDF does not match it.
     """
     folder = robots_dir()
     robot = _named.get((folder, name)) if isinstance(name, str) else None
     if robot is not None:
         return robot
     files = _scan()[0]
-    if not isinstance(name, str) or name not in files:
+    found = lookup_name(name, files)
+    if found is None:
         raise UnknownRobot(name, sorted(files))
+    name = found
     path = files[name].resolve()
     with _lock:
         if path not in _cache:

@@ -90,6 +90,7 @@ class Execution:
     time: np.ndarray  # (k,)
     hand_positions: np.ndarray  # (k, 3)
     joint_positions: np.ndarray  # [rad], (k, n)
+    joint_velocities: np.ndarray  # [rad/s], (k, n): the links' (past the spring if elastic)
     joint_torques: np.ndarray  # total actuator torque at each joint [N m], (k, n)
     perturbation: Perturbation
     wall_time: float  # [s] spent simulating (shared evenly in a batch)
@@ -174,13 +175,16 @@ def simulate_batch(robot: Robot, trajectory: Trajectory,
     wall = (clock.perf_counter() - started) / len(models)
 
     n = robot.dof
+    nq = nominal.nq
     qpos_slice = slice(1, 1 + n)  # full-physics state: time, qpos, qvel, act
+    qvel_slice = slice(1 + nq, 1 + nq + n)
     record_times = np.arange(int(np.floor(duration / record_period + 1e-9)) + 1) * record_period
     step_index = np.clip(np.rint(record_times / timestep).astype(int) - 1, -1, nstep - 1)
     executions = []
     for b, p in enumerate(perturbations):
         all_sensors = np.vstack([first_sensors[b][None], sensors[b]])
         all_q = np.vstack([states[b][None, qpos_slice], state_out[b][:, qpos_slice]])
+        all_qd = np.vstack([states[b][None, qvel_slice], state_out[b][:, qvel_slice]])
         rows = step_index + 1
         hands = all_sensors[rows, :3].copy()
         if p.sensor_noise > 0:
@@ -190,6 +194,7 @@ def simulate_batch(robot: Robot, trajectory: Trajectory,
             time=frozen(record_times),
             hand_positions=frozen(hands),
             joint_positions=frozen(all_q[rows]),
+            joint_velocities=frozen(all_qd[rows]),
             joint_torques=frozen(_joint_torques(all_sensors[rows], n, elastic)),
             perturbation=p,
             wall_time=wall,

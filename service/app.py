@@ -15,6 +15,7 @@ from service.middleware import RequestGate
 from service.observability import Observe, configure_logging, metrics_response
 from service.resources import Loader
 from service.routers import health, playground, profiles, robots, trajectories
+from service.schemas import LIMITS
 from service.security import api_key_header, bearer
 from service.settings import Settings, get_settings
 
@@ -22,8 +23,9 @@ DESCRIPTION = """
 Human-like, style-conditioned robot arm movements. A generative model trained on human
 object-transport movements (conditional flow matching by default; the paper's LSTM
 autoencoder + GAN on request) samples an end-effector speed profile (careful or not); the
-planner retimes it along a straight path within the robot's joint limits; MuJoCo predicts
-how well the robot follows it. Errors are RFC 9457 problem details.
+planner retimes it along the path to the goal (one of the paper's lines, a target point or
+waypoints, from where the arm is) within the robot's joint limits; MuJoCo predicts how well
+the robot follows it and which limits it would pass. Errors are RFC 9457 problem details.
 """
 
 
@@ -63,6 +65,11 @@ def _integer_bounds(node):
 def create_app(settings: Settings | None = None, wait: bool = False) -> FastAPIOffline:
     """The app. Resources load in the background at start-up (``wait`` blocks until done)."""
     settings = settings or get_settings()
+    if settings.request_limits() != LIMITS:
+        raise ValueError(
+            f"request limits {settings.request_limits()} differ from the request schemas' "
+            f"{LIMITS}, which are read from the environment (GESTO_MAX_*) when "
+            f"service.schemas is first imported: set them there")
     configure_logging(settings.log_level)
 
     @asynccontextmanager

@@ -72,9 +72,6 @@ def request_profile(resources: Resources, request: TrajectoryRequest):
     """The desired profile: sampled from the model, or the user's own (its style classified)."""
     if request.profile is not None:
         speed = np.asarray(request.profile.speed, dtype=float)
-        limit = resources.settings.max_profile_samples
-        if speed.size > limit:
-            raise ProblemError(422, f"profile.speed: at most {limit} samples (got {speed.size})")
         p_careful = resources.classifier.predict_proba(speed, request.profile.dt)
         return UserSpeedProfile(request.profile.dt, speed,
                                 "careful" if p_careful >= 0.5 else "not_careful")
@@ -82,19 +79,8 @@ def request_profile(resources: Resources, request: TrajectoryRequest):
     return resources.sampler.sample(style, 1, request.seed, carefulness=request.carefulness)[0]
 
 
-def check_limits(resources: Resources, request: TrajectoryRequest) -> None:
-    settings = resources.settings
-    if request.repetitions > settings.max_repetitions:
-        raise ProblemError(422, f"repetitions: at most {settings.max_repetitions} "
-                                f"(got {request.repetitions})")
-    if request.robot not in resources.robots:
-        from robots import UnknownRobot
-
-        raise UnknownRobot(request.robot, sorted(resources.robots))
-
-
 def run(resources: Resources, request: TrajectoryRequest) -> Outcome:
-    check_limits(resources, request)
+    robot = resources.robot(request.robot)  # an unknown name is refused before any work
     timings: dict[str, float] = {}
     started = time.perf_counter()
     profile = request_profile(resources, request)
@@ -103,7 +89,6 @@ def run(resources: Resources, request: TrajectoryRequest) -> Outcome:
     if duration > resources.settings.max_duration:
         raise ProblemError(422, f"the profile lasts {duration:.2f} s, more than the "
                                 f"{resources.settings.max_duration:g} s this service plans")
-    robot = resources.robots[request.robot]
     plan = planning.plan(robot, request.plane, profile, mode=request.mode,
                          control_rate=request.control_rate, length=request.length,
                          start=request.start, target=request.target,
@@ -190,7 +175,8 @@ def speeds_body(outcome: Outcome) -> Speeds:
 def _tracking(values: dict) -> Tracking:
     clean = {k: (None if isinstance(v, float) and not np.isfinite(v) else v)
              for k, v in values.items()}
-    clean["limits_exceeded"] = list(clean.get("limits_exceeded") or [])
+    clean["limits_exceeded"] = [item if isinstance(item, dict) else item.as_dict()
+                                for item in clean.get("limits_exceeded") or []]
     return Tracking(**clean)
 
 

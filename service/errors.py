@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import sys
+
+# Each package's error base, by the module that defines it.
+_DOMAIN_ERRORS = (("robots.errors", "RobotError"), ("planning.errors", "PlanningError"),
+                  ("generative.errors", "GenerativeError"))
+
 
 def domain_error_types() -> tuple[type[Exception], ...]:
     from generative.errors import GenerativeError
@@ -11,8 +17,16 @@ def domain_error_types() -> tuple[type[Exception], ...]:
     return (RobotError, PlanningError, GenerativeError)
 
 
+def _loaded_domain_error_types() -> tuple[type[Exception], ...]:
+    """The domain error bases whose modules are imported: an error of a package whose errors
+    were never imported cannot have been raised, and importing a package (``generative``
+    pulls in torch, seconds) to say so would make a quick refusal slow."""
+    return tuple(getattr(sys.modules[module], name) for module, name in _DOMAIN_ERRORS
+                 if module in sys.modules)
+
+
 def user_facing(error: Exception) -> str | None:
     """The message to show for ``error``, or None when it is a bug (let it raise)."""
-    if isinstance(error, domain_error_types()):
+    if isinstance(error, _loaded_domain_error_types()):
         return str(error)
     return None

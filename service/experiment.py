@@ -157,7 +157,8 @@ def case_rows(mode: str, case: Case, plan, check, first_seed: int) -> list[dict]
                 reading = getattr(readings, stage)
                 row[f"{stage}_legibility"] = reading.classifier
                 row[f"{stage}_legibility_style_judge"] = reading.style_judge
-        row["limits_exceeded"] = ";".join(metrics.limits_exceeded)
+        row["limits_exceeded"] = ";".join(f"{item.joint} {item.quantity}"
+                                          for item in metrics.limits_exceeded)
         rows.append(row)
     return rows
 

@@ -7,6 +7,7 @@ problem that leaks nothing.
 
 from __future__ import annotations
 
+import json
 import logging
 import math
 
@@ -23,6 +24,10 @@ PROBLEM_JSON = "application/problem+json"
 INVALID_REQUEST = "urn:gesto:problem:invalid-request"
 log = logging.getLogger("gesto.service")
 MAX_ECHO = 100  # characters of a rejected string value echoed back
+MAX_QUOTE = 80  # characters of a rejected value quoted, as JSON, in a problem's detail
+# Errors whose input is not the offending value: a missing field's is the object around it,
+# a JSON syntax error's is nothing.
+UNQUOTED = frozenset({"missing", "json_invalid"})
 
 TITLES = {
     400: "Bad request",
@@ -113,18 +118,72 @@ def _json_safe(value):
     return None
 
 
-def validation_detail(errors) -> tuple[str, list[dict]]:
-    """One sentence naming each bad field and its value, and the list behind it."""
-    items = []
+def quote_json(value, limit: int = MAX_QUOTE) -> str:
+    """``value`` as the JSON that carries it (``true``, ``"x"``, ``[1, 2]``; NaN and the
+    infinities as Python's JSON names them), cut to ``limit`` characters with an ellipsis so
+    that a huge value never makes a huge error."""
+    if isinstance(value, str) and len(value) > limit:
+        value = value[:limit]  # the cut below would drop the rest anyway
+    try:
+        text = json.dumps(value, ensure_ascii=False, default=str)
+    except (TypeError, ValueError):  # not JSON-able (a circular object): its text, quoted
+        text = json.dumps(str(value)[:limit], ensure_ascii=False)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def json_position(text: str | None, position: int) -> str:
+    """Where character ``position`` of the JSON ``text`` is, as a person finds it: ``line 3,
+    column 5 (character 58)``, lines and columns counted from 1 as ``json`` counts them (the
+    character alone when the text is not known)."""
+    if text is None or not 0 <= position <= len(text):
+        return f"character {position}"
+    line = text.count("\n", 0, position) + 1
+    column = position - text.rfind("\n", 0, position)
+    return f"line {line}, column {column} (character {position})"
+
+
+def request_text(body) -> str | None:
+    """A request body (bytes, or text already decoded) as the text ``json.loads`` read, or
+    None when it is neither."""
+    if isinstance(body, bytes | bytearray):
+        body = bytes(body)
+        return body.decode(json.detect_encoding(body), "surrogatepass")
+    return body if isinstance(body, str) else None
+
+
+def _shows_value(error: dict) -> bool:
+    """Whether an error's input is the offending value: not for a missing field or a JSON
+    syntax error, nor for an object a validator of its own refused (its sentence names the
+    cause; the input is the whole object)."""
+    kind = error.get("type")
+    if kind in UNQUOTED:
+        return False
+    return not (isinstance(error.get("input"), dict) and kind in ("value_error", "assertion_error"))
+
+
+def validation_detail(errors, body: str | None = None) -> tuple[str, list[dict]]:
+    """One sentence naming each bad field and its value (quoted as JSON), and the list behind
+    it. A JSON syntax error names its line, column and character in ``body`` (the request's
+    text) and the decoder's reason."""
+    items, sentences = [], []
     for error in errors:
-        field = _location(error.get("loc", ()))
-        value = error.get("input")
+        loc = tuple(error.get("loc", ()))
         message = error.get("msg", "invalid")
-        items.append({"field": field, "message": message, "value": _json_safe(value)})
-    sentences = []
-    for item in items[:5]:
-        shown = "" if item["value"] is None else f" (got {item['value']!r})"
-        sentences.append(f"{item['field']}: {item['message']}{shown}")
+        if error.get("type") == "json_invalid" and loc[:1] == ("body",) and len(loc) <= 2 \
+                and all(isinstance(p, int) for p in loc[1:]):  # FastAPI's: the body's text
+            position = loc[1] if len(loc) == 2 else None
+            reason = (error.get("ctx") or {}).get("error") or message
+            where = "" if position is None else f" at {json_position(body, position)}"
+            field, message = "body", f"invalid JSON{where}: {reason}"
+        else:
+            field = _location(loc)
+        value = error.get("input")
+        shown = _shows_value(error)
+        items.append({"field": field, "message": message,
+                      "value": _json_safe(value) if shown else None})
+        if len(sentences) < 5:
+            got = f" (got {quote_json(value)})" if shown and "input" in error else ""
+            sentences.append(f"{field}: {message}{got}")
     more = f"; and {len(items) - 5} more" if len(items) > 5 else ""
     return "; ".join(sentences) + more, items
 
@@ -136,8 +195,19 @@ def install(app: FastAPI) -> None:
                                 **error.extra)
 
     @app.exception_handler(RequestValidationError)
-    async def _invalid(_: Request, error: RequestValidationError):
-        detail, items = validation_detail(error.errors())
+    async def _invalid(request: Request, error: RequestValidationError):
+        errors = error.errors()
+        body = None
+        if any(e.get("type") == "json_invalid" for e in errors):
+            # FastAPI hands on the text it failed to decode; else the request's own bytes
+            # (read once already, and bounded by the body-size middleware).
+            body = request_text(error.body)
+            if body is None:
+                try:
+                    body = request_text(await request.body())
+                except Exception:  # the body is gone (a stream): the character alone
+                    body = None
+        detail, items = validation_detail(errors, body)
         return problem_response(422, detail, INVALID_REQUEST, errors=items)
 
     @app.exception_handler(StarletteHTTPException)

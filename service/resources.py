@@ -29,6 +29,16 @@ class Resources:
     # User spec files (GESTO_ROBOTS_DIR) left out, each with its reason; the others serve.
     spec_problems: tuple[robots.SpecProblem, ...] = ()
 
+    def robot(self, name: str) -> robots.Robot:
+        """The robot this service plans for called ``name``, in any case (``Baxter``); else
+        ``UnknownRobot`` suggesting the closest names."""
+        from robots.registry import lookup_name
+
+        found = lookup_name(name, self.robots)
+        if found is None:
+            raise robots.UnknownRobot(name, sorted(self.robots))
+        return self.robots[found]
+
     @functools.cached_property
     def judges(self):
         """(classifier, style judge) as ``planning.legibility`` takes them."""

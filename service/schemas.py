@@ -8,6 +8,8 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 from typing_extensions import TypeAliasType
 
+from service.settings import get_settings
+
 # A TypeAliasType is one named schema in the spec (components/schemas/<its name>), so
 # generated clients get one type for it (`Style`), not one per field that uses it
 # (`TrajectoryRequestStyleType0`, `ProfileRequestStyleType0`, `ProfileStyle`, ...).
@@ -27,6 +29,11 @@ MAX_SEED = 2**53 - 1
 MIN_DT = 1e-4  # [s], as planning.profile.MIN_DT
 MIN_LENGTH = 1e-3  # [m], as planning enforces
 NAME_LENGTH = 64  # characters of a robot or plane name
+# The request limits are the service's settings (GESTO_MAX_BATCH, GESTO_MAX_REPETITIONS,
+# GESTO_MAX_PROFILES, GESTO_MAX_PROFILE_SAMPLES), read when this module is first imported: the
+# schema is the one place they are enforced, and the OpenAPI spec states the running
+# service's. ``create_app`` refuses settings that disagree with them.
+LIMITS = get_settings().request_limits()
 
 
 def exactly_one_of(*fields: str) -> dict:
@@ -154,7 +161,8 @@ class ProfileRequest(Strict):
 
     style: Style | None = None
     carefulness: float | None = Field(None, ge=0.0, le=1.0)
-    n: int = Field(1, ge=1, le=100, description="how many profiles")
+    n: int = Field(1, ge=1, le=LIMITS["max_profiles"],
+                   description="how many profiles (at most GESTO_MAX_PROFILES)")
     seed: int = Field(0, ge=0, le=MAX_SEED)
 
     @model_validator(mode="after")
@@ -187,8 +195,9 @@ class UserProfile(Strict):
     """A speed series of your own: ``speed`` [m/s] sampled every ``dt`` [s]."""
 
     dt: float = Field(ge=MIN_DT, le=1.0, description="[s]")
-    speed: list[Annotated[float, Field(ge=0.0)]] = Field(min_length=3,
-                                                        description="[m/s], non-negative")
+    speed: list[Annotated[float, Field(ge=0.0)]] = Field(
+        min_length=3, max_length=LIMITS["max_profile_samples"],
+        description="[m/s], non-negative (at most GESTO_MAX_PROFILE_SAMPLES samples)")
 
     @field_validator("speed")
     @classmethod
@@ -282,7 +291,9 @@ class TrajectoryRequest(Strict):
     length: float | None = Field(None, ge=MIN_LENGTH, le=5.0, description="a plane's path "
                                  "length [m]; the plane's own if unset")
     validate_: bool = Field(True, alias="validate", description="simulate in MuJoCo")
-    repetitions: int = Field(1, ge=1, le=20, description="simulated repetitions")
+    repetitions: int = Field(1, ge=1, le=LIMITS["max_repetitions"],
+                             description="simulated repetitions (at most "
+                                         "GESTO_MAX_REPETITIONS)")
     format: TrajectoryFormat = Field(
         "columnar", description="columnar: joint_names, time and one row per time; ros1: "
         "trajectory_msgs/JointTrajectory as JSON in ROS 1's field names (header.seq, "
@@ -444,6 +455,26 @@ class Distortion(BaseModel):
                     "retiming's check points, and to this between them")
 
 
+class LimitPassed(BaseModel):
+    """A joint limit the simulated execution passed (docs/validation.md, "Limits passed"):
+    the prediction does not hold past it on a real robot, whose motor saturates (effort),
+    whose controller clips or stops the motion (velocity), or whose joint stops at its end
+    (position)."""
+
+    joint: str
+    quantity: Literal["position", "velocity", "effort"] = Field(
+        description="effort: the joint's total actuator torque against its effort limit")
+    value: float = Field(description="the worst value the execution reached [rad, rad/s or "
+                                     "N m], signed")
+    limit: float = Field(description="the bound it passed, signed as value: the end of the "
+                                     "joint's range, or the limit on the magnitude")
+    excess: float = Field(description="how far past the limit, in the quantity's unit (> 0)")
+    ratio: float | None = Field(description="|value| / |limit| for a velocity or a torque; "
+                                            "null for a position")
+    time: float = Field(description="[s] since the trajectory's start, at the worst value")
+    repetitions: int = Field(description="of the simulated repetitions, how many passed it")
+
+
 class Tracking(BaseModel):
     """Predicted tracking of the plan by the robot (MuJoCo), one execution. Correlations are
     null when a signal is constant (the arm did not move)."""
@@ -460,7 +491,9 @@ class Tracking(BaseModel):
     path_deviation: float = Field(description="[m]")
     torque_fraction: float | None
     torque_joint: str
-    limits_exceeded: list[str]
+    limits_exceeded: list[LimitPassed] = Field(
+        description="every joint limit the simulated execution passed (also named in the "
+                    "response's warnings); empty when it kept within them all")
     legibility: float | None = Field(
         description="P(requested style) of the executed speed, by the classifier")
     legibility_style_judge: float | None = Field(
@@ -539,7 +572,8 @@ class BatchRequest(Strict):
         "examples": [{"items": [TRAJECTORY_EXAMPLE,
                                 {**TRAJECTORY_EXAMPLE, "style": "not_careful"}]}]})
 
-    items: list[TrajectoryRequest] = Field(min_length=1, max_length=50)
+    items: list[TrajectoryRequest] = Field(min_length=1, max_length=LIMITS["max_batch"],
+                                           description="at most GESTO_MAX_BATCH")
 
 
 class FieldError(BaseModel):

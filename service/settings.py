@@ -9,6 +9,8 @@ from typing import Annotated
 from pydantic import Field, SecretStr, field_validator
 from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
 
+REQUEST_LIMITS = ("max_batch", "max_repetitions", "max_profiles", "max_profile_samples")
+
 
 class Settings(BaseSettings):
     """Every field can be set as ``GESTO_<NAME>`` (for example ``GESTO_PORT=9000``)."""
@@ -24,10 +26,13 @@ class Settings(BaseSettings):
         None, description="checkpoint holding the carefulness classifier; model_path if unset")
     max_batch: int = Field(50, ge=1, le=1000, description="items in one batch request")
     max_body_bytes: int = Field(2_000_000, ge=1024, description="largest request body [bytes]")
+    # 100: planning.validation.MAX_REPETITIONS (a test checks they agree).
     max_repetitions: int = Field(20, ge=1, le=100, description="simulated repetitions")
+    # 10,000: generative.sample.MAX_SAMPLES (a test checks they agree).
     max_profiles: int = Field(100, ge=1, le=10_000, description="profiles in one request")
     max_duration: float = Field(10.0, gt=0, description="longest trajectory [s]")
-    max_profile_samples: int = Field(10_000, ge=3, description="samples in a user profile")
+    max_profile_samples: int = Field(10_000, ge=3, le=1_000_000,
+                                     description="samples in a user profile")
     request_timeout: float = Field(120.0, gt=0, description="compute time per request [s], "
                                    "queueing included; past it the computation is stopped")
     compute_threads: int = Field(2, ge=1, le=64, description="computations running at once, "
@@ -49,6 +54,10 @@ class Settings(BaseSettings):
     cors_origins: Annotated[list[str], NoDecode] = Field(
         default_factory=list, description="comma-separated origins; empty: CORS off")
     log_level: str = Field("info", description="uvicorn and access log level")
+
+    def request_limits(self) -> dict[str, int]:
+        """The limits the request schemas enforce (``service.schemas.LIMITS``)."""
+        return {name: getattr(self, name) for name in REQUEST_LIMITS}
 
     @field_validator("api_keys", "cors_origins", mode="before")
     @classmethod

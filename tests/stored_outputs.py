@@ -22,6 +22,10 @@ import numpy as np
 LIBRARIES = ("numpy", "scipy", "torch", "mujoco", "pin", "coal", "toppra", "casadi",
              "scikit-learn", "example-robot-data", "icub-models")
 VERSIONS = "__versions__"
+# Another CPU's arithmetic, as far as one machine can show it: numpy's baseline SIMD only,
+# OpenBLAS's Sandybridge kernels, torch's default ATen kernels (each library's own switch).
+OTHER_CPU = {"NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL",
+             "OPENBLAS_CORETYPE": "Sandybridge", "ATEN_CPU_CAPABILITY": "default"}
 
 
 def installed_versions() -> dict[str, str]:

@@ -18,7 +18,9 @@ def register(subparsers) -> None:
     parser.add_argument("--robots", nargs="+", default=None,
                         help="comma- or space-separated robot names, e.g. panda,ur5e "
                              "(default: baxter,icub, the paper's)")
-    parser.add_argument("--planes", nargs="+", default=None, help="default: all three")
+    parser.add_argument("--planes", nargs="+", default=None,
+                        help="comma- or space-separated planes, e.g. frontal,oblique "
+                             "(default: all three)")
     parser.add_argument("--profiles", nargs="+", default=None,
                         help="a subset of ProfileC1..3, ProfileNC1..3 (default: all six)")
     parser.add_argument("--mode", nargs="+", default=["closest"], dest="modes",
@@ -32,6 +34,7 @@ def register(subparsers) -> None:
 
 
 def run_experiment(args: argparse.Namespace) -> int:
+    check_names(args)  # misspelt robots or planes are refused before the models load
     from tqdm import tqdm
 
     from generative import CarefulnessClassifier, Sampler
@@ -51,8 +54,6 @@ def run_experiment(args: argparse.Namespace) -> int:
 
         raise InvalidArgument(f"unknown profile {unknown[0]!r}; known: {', '.join(named)}")
     modes = tuple(dict.fromkeys(args.modes))
-    if args.robots:  # "panda,ur5e" and "panda ur5e" alike
-        args.robots = [n for arg in args.robots for n in arg.split(",") if n]
     total = (len(experiment.cases(named, args.robots, args.planes, args.profiles)) * repetitions
              * len(modes))
     with tqdm(total=total, desc="executions", unit="run") as bar:
@@ -64,3 +65,18 @@ def run_experiment(args: argparse.Namespace) -> int:
     for name, path in result["files"].items():
         print(f"  {name}: {path}")
     return 0
+
+
+def check_names(args: argparse.Namespace) -> None:
+    """``args.robots`` ("panda,ur5e" and "panda ur5e" alike) and ``args.planes`` as the robots
+    name them, in any case, from the spec files alone; ``UnknownRobot`` or ``UnknownPlane``
+    suggesting the closest names otherwise."""
+    from robots.registry import robot_name
+    from service.commands.plan import plane_name
+
+    if args.robots:
+        args.robots = [robot_name(n) for arg in args.robots for n in arg.split(",") if n]
+    if args.planes:
+        robot = args.robots[0] if args.robots else "baxter"  # every robot has the same planes
+        args.planes = [plane_name(robot, p) for arg in args.planes for p in arg.split(",")
+                       if p]

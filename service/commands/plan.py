@@ -47,10 +47,11 @@ def register(subparsers) -> None:
         epilog="Profile files: JSON {\"dt\": s, \"speed\": [m/s, ...]} or CSV with columns "
                "time [s], speed [m/s], uniformly spaced.",
     )
-    parser.add_argument("--robot", default="baxter", help="robot name (default: baxter)")
+    parser.add_argument("--robot", default="baxter",
+                        help="robot name, in any case (default: baxter)")
     parser.add_argument("--plane", default=None,
-                        help="goal: frontal, sagittal or oblique (default: frontal, unless "
-                             "--target or --waypoints)")
+                        help="goal: frontal, sagittal or oblique, in any case (default: "
+                             "frontal, unless --target or --waypoints)")
     parser.add_argument("--target", type=_point, default=None, metavar="X,Y,Z",
                         help="goal: a straight line from the hand to this point [m]")
     parser.add_argument("--waypoints", type=Path, default=None, metavar="FILE",
@@ -80,9 +81,10 @@ def register(subparsers) -> None:
     parser.add_argument("--profile", type=Path, default=None,
                         help="read the speed profile from a JSON or CSV file instead of sampling")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a summary")
-    parser.add_argument("--plot", type=Path, default=None,
-                        help="draw desired, planned and envelope speeds to this PNG file "
-                             "(and executed mean and spread with --validate)")
+    parser.add_argument("--plot", type=Path, default=None, metavar="FILE",
+                        help="draw desired, planned and envelope speeds (and executed mean "
+                             "and spread with --validate) to FILE, in the format its suffix "
+                             "names: .png, .svg or .pdf")
     parser.add_argument("--bag", type=Path, default=None, metavar="FILE",
                         help="write a ROS 2 bag to FILE, .mcap (MCAP) or .db3 (SQLite 3): the "
                              "trajectory as trajectory_msgs/msg/JointTrajectory on "
@@ -90,15 +92,20 @@ def register(subparsers) -> None:
                              "execution as sensor_msgs/msg/JointState on /gesto/joint_states")
     parser.add_argument("--validate", action="store_true",
                         help="simulate the trajectory in MuJoCo and print tracking metrics")
-    parser.add_argument("--repetitions", type=int, default=1,
-                        help="simulated repetitions with --validate, perturbed with seeds "
-                             "seed, seed+1, ... when more than one (default: 1)")
+    parser.add_argument("--repetitions", type=_repetitions, default=None, metavar="N",
+                        help="simulated repetitions, 1 or more, perturbed with seeds seed, "
+                             "seed+1, ... when more than one; implies --validate (default: 1)")
     parser.set_defaults(func=run_plan)
 
 
 def run_plan(args: argparse.Namespace) -> int:
+    check_names(args)  # a misspelt robot or plane is refused before anything heavy loads
+    if args.repetitions is not None:
+        args.validate = True  # repetitions are of the validation: asking for them asks for it
     import planning
 
+    if args.plot is not None:
+        check_figure_path(args.plot)  # a suffix no format has is refused before any planning
     if args.bag is not None:
         from service.bags import check_path
 
@@ -127,7 +134,7 @@ def run_plan(args: argparse.Namespace) -> int:
                            start=args.start, target=args.target, waypoints=waypoints,
                            orientation=args.orientation,
                            control_rate=args.control_rate, length=args.length,
-                           validate=args.validate, repetitions=args.repetitions,
+                           validate=args.validate, repetitions=args.repetitions or 1,
                            seed=args.seed, classifier=unreadable_as_nan(classifier.predict_proba),
                            style=style, judge=unreadable_as_nan(StyleJudge.shipped().predict_proba),
                            min_legibility=args.min_legibility)
@@ -155,6 +162,60 @@ def run_plan(args: argparse.Namespace) -> int:
         if args.bag is not None:
             print(f"bag: {args.bag}")
     return 0
+
+
+def check_names(args: argparse.Namespace) -> None:
+    """``args.robot`` and ``args.plane`` as the robots name them (``Baxter``: ``baxter``,
+    ``FRONTAL``: ``frontal``), read from the spec files alone so that a typo costs no model
+    loading; ``UnknownRobot`` or ``UnknownPlane`` suggesting the closest names otherwise."""
+    from robots.registry import robot_name
+
+    args.robot = robot_name(args.robot)
+    if args.plane is not None:
+        args.plane = plane_name(args.robot, args.plane)
+
+
+def plane_name(robot: str, plane: str) -> str:
+    """``plane`` as the specs name it, ignoring case; ``UnknownPlane`` suggesting the closest
+    names otherwise. Every robot's spec defines the same three planes (``robots.spec``)."""
+    from robots.errors import UnknownPlane
+    from robots.registry import lookup_name
+    from robots.spec import PLANE_NAMES
+
+    found = lookup_name(plane, PLANE_NAMES)
+    if found is None:
+        raise UnknownPlane(robot, plane, list(PLANE_NAMES))
+    return found
+
+
+def check_figure_path(path: Path) -> str:
+    """The figure format ``path``'s suffix names (``planning.figures.figure_format``), and
+    ``InvalidArgument`` when no file can be written there (a folder, or no folder to hold it):
+    checked before any planning, as a bag's path is."""
+    from planning.errors import InvalidArgument
+    from planning.figures import figure_format
+
+    file_format = figure_format(path)
+    path = Path(path)
+    if path.is_dir():
+        raise InvalidArgument(f"cannot write the figure to {path}: it is a directory")
+    if not path.parent.is_dir():
+        raise InvalidArgument(f"cannot write the figure to {path}: no folder {path.parent}")
+    return file_format
+
+
+def _repetitions(text: str) -> int:
+    """``--repetitions N``: an integer of at least 1 (argparse type); the planner checks the
+    upper bound."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of repetitions, 1 or more, "
+                                         f"got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"at least 1 repetition is needed to validate, got "
+                                         f"{value}")
+    return value
 
 
 def _point(text: str) -> list[float]:
@@ -339,8 +400,9 @@ def tracking_lines(checked) -> list[str]:
         f"    torque {m['torque_fraction']:.2f} of the effort limit at {m['torque_joint']}"
         f"{legibility}",
     ]
-    if m["limits_exceeded"]:
-        lines.append(f"    joint range exceeded: {', '.join(m['limits_exceeded'])}")
+    for item in m["limits_exceeded"]:
+        times = "" if n == 1 else f" ({item.repetitions} of {n} repetitions)"
+        lines.append(f"    LIMIT PASSED: {item.describe()}{times}")
     return lines
 
 
@@ -439,7 +501,8 @@ def plan_json(result, source: str) -> dict:
         ],
         "time_scale": result.time_scale,
         "validation": None if result.validation is None else {
-            "median": result.validation.median,
+            "median": {**result.validation.median, "limits_exceeded": [
+                item.as_dict() for item in result.validation.median["limits_exceeded"]]},
             "repetitions": [m.as_dict() for m in result.validation.metrics],
             "time": result.validation.time.tolist(),
             "executed_speed": result.validation.executed_speeds().tolist(),

@@ -167,6 +167,10 @@ def _robot_from(name_or_file: str):
 
 
 def run_reach(args: argparse.Namespace) -> int:
+    if not args.robot.endswith((".yaml", ".yml")):
+        from robots.registry import robot_name
+
+        args.robot = robot_name(args.robot)  # a misspelt name is refused before any import
     import dataclasses
 
     from tqdm import tqdm

@@ -504,7 +504,10 @@
       ["path deviation [mm]", orDash(m.path_deviation, (y) => fmt(1000 * y, 2))],
       ["torque used (largest joint)",
        `${orDash(m.torque_fraction, pct)} (${m.torque_joint})`],
-      ["limits exceeded", m.limits_exceeded.length ? m.limits_exceeded.join(", ") : "none"],
+      ["limits passed", m.limits_exceeded.length
+        ? m.limits_exceeded.map((x) => `${x.joint} ${x.quantity}` +
+          (x.ratio === null ? "" : ` ${x.ratio.toFixed(2)}x`)).join(", ")
+        : "none"],
       ["legibility, classifier / style judge",
        `${orDash(m.legibility, pct)} / ${orDash(m.legibility_style_judge, pct)}`],
     ]);

@@ -19,7 +19,6 @@ from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
 from pydantic import BaseModel, ConfigDict, Field
 
-import robots
 from service.dependencies import Ready
 from service.problems import ProblemError
 
@@ -79,9 +78,7 @@ class FramesResponse(BaseModel):
 @router.post("/v1/playground/frames", response_model=FramesResponse)
 def frames(body: FramesRequest, resources: Ready) -> FramesResponse:
     """Where the base, every joint and the hand are at each sample: the arm's stick figure."""
-    robot = resources.robots.get(body.robot)
-    if robot is None:
-        raise robots.UnknownRobot(body.robot, sorted(resources.robots))
+    robot = resources.robot(body.robot)
     out = []
     for row in body.positions:
         points = np.vstack([np.zeros((1, 3)), robot.joint_origins(row)])

@@ -8,7 +8,6 @@ from fastapi import APIRouter, Request
 
 from service.dependencies import Ready, compute
 from service.observability import observe_stages
-from service.problems import ProblemError
 from service.schemas import Profile, ProfileList, ProfileRequest, problem_responses
 
 router = APIRouter(prefix="/v1/profiles", tags=["profiles"])
@@ -24,9 +23,6 @@ def profile_out(profile) -> Profile:
 async def sample_profiles(request: ProfileRequest, resources: Ready,
                           http: Request) -> ProfileList:
     """Sample ``n`` human-like hand speed profiles of a style; the same seed, the same ones."""
-    limit = resources.settings.max_profiles
-    if request.n > limit:
-        raise ProblemError(422, f"n: at most {limit} profiles per request (got {request.n})")
     return await compute(http, resources, _sample, resources, request)
 
 

@@ -6,7 +6,6 @@ from typing import Annotated
 
 from fastapi import APIRouter, Path
 
-import robots
 from service.commands.robots import describe
 from service.dependencies import Ready
 from service.schemas import (
@@ -37,9 +36,7 @@ def list_robots(resources: Ready) -> RobotList:
 def get_robot(name: Annotated[str, Path(max_length=NAME_LENGTH)],
               resources: Ready) -> RobotDetail:
     """One robot: joints with their limits, start configuration, planes, controller."""
-    robot = resources.robots.get(name)
-    if robot is None:
-        raise robots.UnknownRobot(name, sorted(resources.robots))
+    robot = resources.robot(name)
     return RobotDetail(**describe(robot))
 
 
@@ -52,7 +49,5 @@ def forward_kinematics(name: Annotated[str, Path(max_length=NAME_LENGTH)],
     from planning.goals import check_start
     from service.commands.robots import hand_pose
 
-    robot = resources.robots.get(name)
-    if robot is None:
-        raise robots.UnknownRobot(name, sorted(resources.robots))
+    robot = resources.robot(name)
     return HandPose(**hand_pose(robot, check_start(robot, body.start)))

@@ -34,7 +34,7 @@ ERRORS = problem_responses(400, 401, 404, 413, 422, 503, 504)
 
 
 def _frame(resources, name: str) -> str:
-    return resources.robots[name].base_frame
+    return resources.robot(name).base_frame
 
 
 def _answer(resources, request: TrajectoryRequest) -> TrajectoryResponse:
@@ -55,11 +55,8 @@ async def plan_trajectory(request: TrajectoryRequest, resources: Ready,
              responses=problem_responses(400, 401, 413, 422, 503, 504))
 async def plan_trajectories_batch(batch: BatchRequest, resources: Ready,
                                   http: Request) -> BatchResponse:
-    """Up to 50 requests in one call, answered in order; a failing item is reported in its
-    place (as a problem) and does not fail the others."""
-    limit = resources.settings.max_batch
-    if len(batch.items) > limit:
-        raise ProblemError(422, f"items: at most {limit} per batch (got {len(batch.items)})")
+    """Up to GESTO_MAX_BATCH requests (50 unless set) in one call, answered in order; a
+    failing item is reported in its place (as a problem) and does not fail the others."""
     return await compute(http, resources, _batch, resources, batch)
 
 

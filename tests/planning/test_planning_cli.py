@@ -80,6 +80,59 @@ def test_plot(tmp_path, capsys):
     assert figure.read_bytes()[:4] == b"\x89PNG"
 
 
+@pytest.mark.parametrize(("name", "magic"), [("plan.svg", b"<?xml"), ("plan.PDF", b"%PDF")])
+def test_plot_writes_the_format_its_suffix_names(tmp_path, capsys, name, magic):
+    path = _json_file(tmp_path, minimum_jerk(2.0))
+    figure = tmp_path / name
+    assert main(["plan", "--profile", str(path), "--plot", str(figure)]) == 0
+    assert figure.read_bytes().startswith(magic)
+
+
+@pytest.mark.parametrize(("name", "words"), [
+    ("plan.txt", "it ends in '.txt'; the file name must end in one of .png, .svg, .pdf"),
+    ("plan", "it has no suffix; the file name must end in one of .png, .svg, .pdf"),
+    ("missing/plan.png", "no folder"),
+])
+def test_plot_to_a_file_no_figure_fits_is_refused_before_planning(tmp_path, capsys,
+                                                                   monkeypatch, name, words):
+    def never(*args, **kwargs):
+        raise AssertionError("planned before the figure's file name was checked")
+
+    monkeypatch.setattr(planning, "plan", never)
+    path = _json_file(tmp_path, minimum_jerk(2.0))
+    figure = tmp_path / name
+    assert main(["plan", "--profile", str(path), "--plot", str(figure)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"gesto plan: cannot write the figure to {figure}: {words}"), err
+    assert not figure.exists()
+
+
+def test_repetitions_imply_validate(tmp_path, capsys):
+    path = _json_file(tmp_path, minimum_jerk(2.0))
+    assert main(["plan", "--profile", str(path), "--repetitions", "2"]) == 0
+    assert "MuJoCo, 2 executions (median)" in capsys.readouterr().out
+    assert main(["plan", "--profile", str(path), "--repetitions", "1", "--json"]) == 0
+    assert len(json.loads(capsys.readouterr().out)["validation"]["repetitions"]) == 1
+    assert main(["plan", "--profile", str(path), "--json"]) == 0  # no --repetitions: none
+    assert json.loads(capsys.readouterr().out)["validation"] is None
+
+
+@pytest.mark.parametrize("value", ["0", "-3", "two"])
+def test_repetitions_below_one_are_refused(capsys, value):
+    with pytest.raises(SystemExit) as info:
+        main(["plan", "--repetitions", value])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "gesto plan: error: argument --repetitions: " in err
+    assert ("at least 1 repetition" if value != "two" else "1 or more, got 'two'") in err
+
+
+def test_repetitions_help_says_they_imply_validate(capsys):
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    assert "implies --validate" in " ".join(capsys.readouterr().out.split())
+
+
 @pytest.mark.parametrize(
     ("arguments", "message"),
     [
@@ -188,9 +241,10 @@ def test_a_target_and_waypoints_from_a_given_start(tmp_path, capsys):
     profile = tmp_path / "p.json"
     profile.write_text(json.dumps({"dt": 0.05, "speed": list(np.sin(np.linspace(0, np.pi, 40))
                                                              ** 2)}))
-    # --target=...: a point may start with a minus sign, which argparse takes for an option
+    # iCub's hand is behind its base: the point starts with a minus sign, written as is
+    assert target.startswith("-")
     assert main(["plan", "--robot", "icub", "--profile", str(profile), "--start", start,
-                 f"--target={target}", "--json"]) == 0
+                 "--target", target, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     np.testing.assert_allclose(data["trajectory"]["positions"][0], q0, atol=1e-12)
     assert data["orientation"] == "hold" and data["tilt"] < 1.0

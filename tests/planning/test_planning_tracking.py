@@ -82,16 +82,20 @@ def _motion(speed_scale=1.0, shift=0):
         time=time,
         hand_positions=np.outer(executed_s, direction) + np.array([0.0, 0.0, 0.002]),
         joint_positions=np.zeros((n, 2)),
+        joint_velocities=np.zeros((n, 2)),
         joint_torques=np.column_stack([np.full(n, 5.0), np.full(n, 1.0)]),
     )
     return desired, planned, execution
 
 
+LIMITS = SimpleNamespace(position_lower=np.array([-1.0, -1.0]),
+                         position_upper=np.array([1.0, 1.0]), velocity=np.array([2.0, 2.0]),
+                         effort=np.array([50.0, 2.0]))
+
+
 def test_tracking_metrics_scaled_copy_gives_the_scale_as_peak_ratio():
     desired, planned, execution = _motion(speed_scale=0.8)
-    m = tracking_metrics(desired, planned, execution, effort=np.array([50.0, 2.0]),
-                         position_lower=np.array([-1.0, -1.0]),
-                         position_upper=np.array([1.0, 1.0]))
+    m = tracking_metrics(desired, planned, execution, limits=LIMITS)
     assert m.peak_ratio == pytest.approx(0.8, rel=1e-6)
     assert m.pearson == pytest.approx(1.0)
     assert m.delay == pytest.approx(0.0, abs=1e-9)
@@ -130,13 +134,56 @@ def test_legibility_uses_the_classifier_for_the_requested_style():
 
 def test_joint_leaving_its_range_is_reported_and_median_summarizes():
     desired, planned, execution = _motion()
-    execution.joint_positions[50, 1] = 2.0
-    m = tracking_metrics(desired, planned, execution, position_lower=np.array([-1.0, -1.0]),
-                         position_upper=np.array([1.0, 1.0]))
-    assert m.limits_exceeded == ("b",)
+    execution.joint_positions[50, 1] = 1.25
+    m = tracking_metrics(desired, planned, execution, limits=LIMITS)
+    [passed] = m.limits_exceeded
+    assert (passed.joint, passed.quantity, passed.value, passed.limit) == ("b", "position",
+                                                                         1.25, 1.0)
+    assert passed.excess == pytest.approx(0.25) and passed.ratio is None
+    assert passed.time == pytest.approx(50 * DT)
     summary = median_metrics([m, m])
-    assert summary["limits_exceeded"] == ["b"]
+    assert [(x.joint, x.quantity, x.repetitions) for x in summary["limits_exceeded"]] == [
+        ("b", "position", 2)]
     assert summary["pearson"] == pytest.approx(m.pearson)
+
+
+def test_every_limit_passed_is_listed_at_its_worst_with_its_ratio():
+    desired, planned, execution = _motion()
+    execution.joint_velocities[10:20, 0] = -2.4  # limit 2 rad/s
+    execution.joint_velocities[15, 0] = -2.6
+    execution.joint_torques[70, 1] = -2.5  # effort limit 2 N m
+    execution.joint_positions[5, 0] = -1.0 - 1e-6  # a micro-radian past the lower end
+    m = tracking_metrics(desired, planned, execution, limits=LIMITS)
+    found = {(x.joint, x.quantity): x for x in m.limits_exceeded}
+    assert set(found) == {("a", "position"), ("a", "velocity"), ("b", "effort")}
+    velocity = found["a", "velocity"]
+    assert (velocity.value, velocity.limit, velocity.time) == (-2.6, -2.0, pytest.approx(0.15))
+    assert velocity.ratio == pytest.approx(1.3) and velocity.excess == pytest.approx(0.6)
+    assert found["b", "effort"].ratio == pytest.approx(1.25)
+    assert found["a", "position"].limit == -1.0
+    assert found["a", "position"].excess == pytest.approx(1e-6)
+    assert found["b", "effort"].describe() == \
+        "b torque reaches 1.25 of its limit (2 N m) at t = 0.70 s"
+    assert m.torque_fraction == pytest.approx(1.25) and m.torque_joint == "b"
+
+
+def test_at_a_limit_is_not_past_it():
+    desired, planned, execution = _motion()
+    execution.joint_velocities[:, 0] = 2.0
+    execution.joint_torques[:, 1] = -2.0
+    execution.joint_positions[:, 1] = 1.0
+    assert tracking_metrics(desired, planned, execution, limits=LIMITS).limits_exceeded == ()
+
+
+def test_the_summary_keeps_each_limit_once_at_its_worst_repetition():
+    desired, planned, execution = _motion()
+    execution.joint_torques[30, 1] = 2.2
+    first = tracking_metrics(desired, planned, execution, limits=LIMITS)
+    execution.joint_torques[30, 1] = 3.0
+    second = tracking_metrics(desired, planned, execution, limits=LIMITS)
+    third = tracking_metrics(*_motion(), limits=LIMITS)
+    [merged] = median_metrics([first, second, third])["limits_exceeded"]
+    assert (merged.value, merged.repetitions) == (3.0, 2)
 
 
 def test_delay_is_the_first_best_lag_of_a_loop_over_lags():

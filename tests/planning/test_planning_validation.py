@@ -30,8 +30,13 @@ def test_a_slow_careful_plan_is_followed(name, plane):
     assert median["pearson"] >= (0.95 if elastic else 0.98)
     assert 0.9 <= median["peak_ratio"] <= 1.1
     assert median["path_deviation"] < (0.04 if elastic else 0.02)
-    assert median["limits_exceeded"] == []
+    passed = {(item.quantity, item.joint) for item in median["limits_exceeded"]}
+    assert {quantity for quantity, _ in passed} <= ({"effort"} if elastic else set())
     assert median["torque_fraction"] < (1.1 if elastic else 1.0)
+    # Each limit passed is in the warnings, by joint.
+    for _, joint in passed:
+        assert any(note.startswith(f"in simulation, {joint} torque") for note in
+                   result.warnings), (joint, result.warnings)
     assert len(result.validation.metrics) == 2
     assert result.timings["simulation"] > 0
 
@@ -59,3 +64,22 @@ def test_legibility_needs_a_style_and_repetitions_a_range():
     result = planning.plan("baxter", "frontal", profile, validate=True,
                            classifier=lambda speed, dt: 0.8)
     assert result.validation.median["legibility"] == pytest.approx(0.8)
+
+
+def test_a_time_optimal_baxter_plan_passes_velocity_limits_and_says_so():
+    """Time-optimal holds the planned velocity at the limit; the simulated servo overshoots
+    it a little, which a real controller would clip: the validation says so, in the metrics
+    and in the warnings, with the execution's own worst value."""
+    result = planning.plan("baxter", "sagittal", careful(2.0), mode="time_optimal",
+                           validate=True)
+    passed = [x for x in result.validation.median["limits_exceeded"] if x.quantity == "velocity"]
+    assert passed, result.validation.median["limits_exceeded"]
+    arm = robots.get_robot("baxter")
+    executed = np.abs(result.validation.executions[0].joint_velocities).max(axis=0)
+    for item in passed:
+        j = list(arm.joint_names).index(item.joint)
+        assert abs(item.limit) == arm.limits.velocity[j]
+        assert abs(item.value) == executed[j] > arm.limits.velocity[j]
+        assert 1.0 < item.ratio < 1.2
+        note = next(n for n in result.warnings if f"{item.joint} velocity reaches" in n)
+        assert f"{item.ratio:.2f} of its limit" in note and "clips or stops" in note

@@ -103,3 +103,58 @@ def test_configuration_errors(name):
     q[1] = np.nan
     with pytest.raises(robots.InvalidConfiguration, match="nan"):
         robot.jacobian(q)
+
+
+def test_unknown_robot_suggests_the_closest_names():
+    with pytest.raises(robots.UnknownRobot) as info:
+        robots.get_robot("baxtr")
+    assert str(info.value) == ("unknown robot 'baxtr' (did you mean 'baxter'?); known robots: "
+                               "baxter, icub, panda, ur5e")
+    assert info.value.suggestions == ["baxter"]
+    # Several close names are all offered, best first; a name close to none gets none.
+    error = robots.UnknownRobot("arm", ["arm1", "arm2", "leg"])
+    assert "(did you mean 'arm1' or 'arm2'?)" in str(error)
+    assert robots.UnknownRobot(3, ["baxter"]).suggestions == []
+
+
+def test_robot_names_match_in_any_case():
+    from robots.registry import robot_name
+
+    assert robots.get_robot("Baxter") is robots.get_robot("baxter")
+    assert robots.get_robot("ICUB").name == "icub"
+    assert robot_name("PaNdA") == "panda"
+    with pytest.raises(robots.UnknownRobot, match=r"did you mean 'ur5e'\?"):
+        robot_name("UR5")
+
+
+def test_lookup_name_prefers_an_exact_match_and_refuses_an_ambiguous_one():
+    from robots.registry import lookup_name
+
+    assert lookup_name("Arm", ["arm", "Arm"]) == "Arm"
+    assert lookup_name("ARM", ["arm", "Arm"]) is None  # two match by case: neither
+    assert lookup_name("ARM", ["arm", "leg"]) == "arm"
+    assert lookup_name(None, ["arm"]) is None
+
+
+def test_unknown_plane_suggests_the_closest_name():
+    with pytest.raises(robots.UnknownPlane) as info:
+        robots.get_robot("baxter").plane("frontl")
+    assert str(info.value) == ("unknown plane 'frontl' for robot 'baxter' (did you mean "
+                               "'frontal'?); known planes: frontal, sagittal, oblique")
+    assert info.value.suggestions == ["frontal"]
+
+
+def test_user_spec_names_are_suggested_and_matched_in_any_case(tmp_path, monkeypatch):
+    from robots.registry import robot_name
+
+    _write_spec(tmp_path, lambda d: d.update(name="broken"))
+    (tmp_path / "broken.yaml").rename(tmp_path / "my_arm.yaml")
+    data = yaml.safe_load((tmp_path / "my_arm.yaml").read_text())
+    data["name"] = "my_arm"
+    (tmp_path / "my_arm.yaml").write_text(yaml.safe_dump(data))
+    monkeypatch.setenv(robots.ROBOTS_DIR_ENV, str(tmp_path))
+    assert robot_name("My_Arm") == "my_arm"
+    with pytest.raises(robots.UnknownRobot) as info:
+        robot_name("my_rm")
+    assert info.value.suggestions == ["my_arm"]
+    assert "known robots: baxter, icub, my_arm, panda, ur5e" in str(info.value)
