@@ -40,6 +40,7 @@ validation:
 nav:
   - Overview: index.md
   - Status of the issues: status.md
+  - Changelog: changelog.md
   - Robots and specs: robots.md
   - Generative model:
       - Model, data and evaluation: generative.md

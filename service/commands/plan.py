@@ -1,5 +1,6 @@
 """``gesto plan``: a speed profile (sampled from the generative model, or read from a file)
-planned on a robot's plane, printed as a summary or as JSON, optionally plotted.
+planned from where the arm is to its goal (one of the paper's planes, a target point or
+waypoints), printed as a summary or as JSON, optionally plotted.
 
 Profile files (``--profile FILE``):
 
@@ -42,7 +43,8 @@ class FileProfile:
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
         "plan",
-        help="plan a human-like speed profile on a robot's plane within its joint limits",
+        help="plan a human-like movement to a goal (plane, target or waypoints) within the "
+             "robot's joint limits",
         description=__doc__.split("\n\n")[0],
         epilog="Profile files: JSON {\"dt\": s, \"speed\": [m/s, ...]} or CSV with columns "
                "time [s], speed [m/s], uniformly spaced.",
