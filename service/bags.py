@@ -65,12 +65,10 @@ def storage_of(path: Path | str) -> str:
 def check_path(path: Path | str) -> str:
     """``storage_of(path)``, and ``InvalidArgument`` when no file can be written there (a
     folder, or no folder to hold it): checked before planning, and again when writing."""
-    path = Path(path)
-    storage = storage_of(path)
-    if path.is_dir():
-        raise InvalidArgument(f"cannot write the bag to {path}: it is a directory")
-    if not path.parent.is_dir():
-        raise InvalidArgument(f"cannot write the bag to {path}: no folder {path.parent}")
+    from service.errors import check_writable
+
+    storage = storage_of(Path(path))
+    check_writable(path, "the bag")
     return storage
 
 

@@ -25,6 +25,21 @@ def _loaded_domain_error_types() -> tuple[type[Exception], ...]:
                  if module in sys.modules)
 
 
+def check_writable(path, what: str) -> None:
+    """``InvalidArgument`` when no file ``what`` ("the bag", "the figure") can be written at
+    ``path``: a folder, or no folder to hold it. Checked before planning, so a bad output path
+    costs nothing."""
+    from pathlib import Path
+
+    from planning.errors import InvalidArgument
+
+    path = Path(path)
+    if path.is_dir():
+        raise InvalidArgument(f"cannot write {what} to {path}: it is a directory")
+    if not path.parent.is_dir():
+        raise InvalidArgument(f"cannot write {what} to {path}: no folder {path.parent}")
+
+
 def user_facing(error: Exception) -> str | None:
     """The message to show for ``error``, or None when it is a bug (let it raise)."""
     if isinstance(error, _loaded_domain_error_types()):

@@ -194,15 +194,11 @@ def check_figure_path(path: Path) -> str:
     """The figure format ``path``'s suffix names (``planning.figures.figure_format``), and
     ``InvalidArgument`` when no file can be written there (a folder, or no folder to hold it):
     checked before any planning, as a bag's path is."""
-    from planning.errors import InvalidArgument
     from planning.figures import figure_format
+    from service.errors import check_writable
 
     file_format = figure_format(path)
-    path = Path(path)
-    if path.is_dir():
-        raise InvalidArgument(f"cannot write the figure to {path}: it is a directory")
-    if not path.parent.is_dir():
-        raise InvalidArgument(f"cannot write the figure to {path}: no folder {path.parent}")
+    check_writable(path, "the figure")
     return file_format
 
 
