@@ -257,3 +257,20 @@ def test_a_target_and_waypoints_from_a_given_start(tmp_path, capsys):
     assert main(["plan", "--robot", "icub", "--profile", str(profile), "--start",
                  "torso_yaw=0.0", f"--target={target}"]) == 2
     assert "start: joint torso_pitch is missing" in capsys.readouterr().err
+
+
+def test_a_limit_the_execution_passes_is_printed_and_in_the_json(tmp_path, capsys):
+    """Time-optimal on Baxter's sagittal line holds the planned velocity at its limit; the
+    simulated servo overshoots it: the summary says so, and --json lists it."""
+    path = _json_file(tmp_path, minimum_jerk(2.0))
+    arguments = ["plan", "--profile", str(path), "--robot", "baxter", "--plane", "sagittal",
+                 "--mode", "time_optimal", "--validate"]
+    assert main(arguments) == 0
+    out = capsys.readouterr().out
+    assert "LIMIT PASSED: " in out and "velocity reaches" in out
+    assert "note: in simulation, " in out and "clips or stops" in out
+    assert main([*arguments, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    passed = data["validation"]["median"]["limits_exceeded"]
+    assert any(item["quantity"] == "velocity" and item["ratio"] > 1 for item in passed)
+    assert any(note.startswith("in simulation, ") for note in data["warnings"])
