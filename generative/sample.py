@@ -246,6 +246,11 @@ class Sampler:
         self.checkpoint_path = str(path)
         self.info = {key: value for key, value in checkpoint.items() if key != "state"}
 
+    @property
+    def max_duration(self) -> float:
+        """The longest profile this model draws [s]: its ``max_len`` samples."""
+        return (int(self.info["model_config"]["max_len"]) - 1) * self.dt
+
     @classmethod
     def load(cls, path: str | Path | None = None) -> Sampler:
         """The sampler of a checkpoint file; the shipped checkpoint when ``path`` is None."""

@@ -79,8 +79,56 @@ def request_profile(resources: Resources, request: TrajectoryRequest):
     return resources.sampler.sample(style, 1, request.seed, carefulness=request.carefulness)[0]
 
 
-def run(resources: Resources, request: TrajectoryRequest) -> Outcome:
+# The answer's size, in bytes per trajectory sample: a fixed part (time, the hand's position
+# and speeds, the envelope) and a part per joint (position, velocity, acceleration), each
+# number about 10 bytes of JSON at DIGITS decimals; a ROS message adds its field names to
+# every point, a validated answer the executed speeds. Set above the sizes
+# tests/service/test_service_answer_size.py measures, which it checks the estimate covers.
+ANSWER_FIXED = 30_000  # [bytes]: the profile, metrics, legibility, warnings, path
+SAMPLE_BYTES = 90
+JOINT_BYTES = 32
+ROS_POINT_BYTES = 105
+VALIDATED_SAMPLE_BYTES = 24
+SETTLE = 0.5  # [s]: robots.simulation.SETTLE_TIME, recorded past a validated trajectory's end
+
+
+def answer_bytes(request: TrajectoryRequest, joints: int, duration: float) -> int:
+    """The size of the answer to ``request`` [bytes] for a trajectory of ``duration`` s and
+    ``joints`` joints at the request's control rate: an estimate from above."""
+    samples = int(duration * request.control_rate) + 2
+    per_sample = SAMPLE_BYTES + JOINT_BYTES * joints
+    if request.format != "columnar":
+        per_sample += ROS_POINT_BYTES
+    size = ANSWER_FIXED + samples * per_sample
+    if request.validate_:
+        size += (samples + int(SETTLE * request.control_rate)) * VALIDATED_SAMPLE_BYTES
+    return size
+
+
+def check_answer_size(size: int, limit: int, what: str) -> None:
+    """``ProblemError`` 422 when an answer of ``size`` bytes would pass ``limit``."""
+    if size > limit:
+        raise ProblemError(
+            422, f"{what} would be about {size / 1e6:.1f} MB, more than the "
+                 f"{limit / 1e6:g} MB this service answers (GESTO_MAX_ANSWER_BYTES): lower "
+                 f"the control_rate, shorten the profile or split the batch",
+            "urn:gesto:problem:answer-too-large", estimate=size, limit=limit)
+
+
+def longest_duration(resources: Resources, request: TrajectoryRequest) -> float:
+    """The desired profile's duration [s] before it is drawn: a given profile's own, or the
+    longest the model draws."""
+    if request.profile is not None:
+        return request.profile.dt * (len(request.profile.speed) - 1)
+    return resources.sampler.max_duration
+
+
+def run(resources: Resources, request: TrajectoryRequest, answer_limit: int | None = None
+        ) -> Outcome:
+    """Plan ``request``: refused before planning when its answer's estimate passes
+    ``answer_limit`` (``GESTO_MAX_ANSWER_BYTES`` unless given), and again once planned."""
     robot = resources.robot(request.robot)  # an unknown name is refused before any work
+    limit = resources.settings.max_answer_bytes if answer_limit is None else answer_limit
     timings: dict[str, float] = {}
     started = time.perf_counter()
     profile = request_profile(resources, request)
@@ -89,6 +137,7 @@ def run(resources: Resources, request: TrajectoryRequest) -> Outcome:
     if duration > resources.settings.max_duration:
         raise ProblemError(422, f"the profile lasts {duration:.2f} s, more than the "
                                 f"{resources.settings.max_duration:g} s this service plans")
+    check_answer_size(answer_bytes(request, robot.dof, duration), limit, "the answer")
     plan = planning.plan(robot, request.plane, profile, mode=request.mode,
                          control_rate=request.control_rate, length=request.length,
                          start=request.start, target=request.target,
@@ -101,6 +150,8 @@ def run(resources: Resources, request: TrajectoryRequest) -> Outcome:
             key = "trajectory_sampling" if stage == "sampling" else stage
             timings[key] = float(plan.timings[stage])
     timings["total"] = time.perf_counter() - started
+    # The plan may last longer than the profile (cut by the limits, slowed to stay legible).
+    check_answer_size(answer_bytes(request, robot.dof, plan.duration), limit, "the answer")
     return Outcome(profile, plan, plan.validation, timings)
 
 

@@ -89,6 +89,16 @@ def metrics_response() -> Response:
     return Response(data, media_type=CONTENT_TYPE_LATEST)
 
 
+# A label's values must not come from the request: any other method is counted as "other"
+# (a request's path is already its route's template, or "unmatched").
+METHODS = frozenset({"GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"})
+
+
+def _method_of(scope) -> str:
+    method = scope.get("method", "")
+    return method if method in METHODS else "other"
+
+
 def _route_of(scope) -> str:
     route = scope.get("route")
     return getattr(route, "path", None) or "unmatched"
@@ -131,7 +141,7 @@ class Observe:
             IN_FLIGHT.dec()
             seconds = time.perf_counter() - started
             route = _route_of(scope)
-            REQUESTS.labels(route, scope["method"], str(status)).inc()
+            REQUESTS.labels(route, _method_of(scope), str(status)).inc()
             LATENCY.labels(route).observe(seconds)
             client = scope.get("client")
             access_log.info("request", extra={"fields": {

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import re
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
@@ -59,9 +60,25 @@ class ProblemError(Exception):
         super().__init__(detail)
 
 
+LONE_SURROGATE = re.compile("[\ud800-\udfff]")
+
+
+def valid_text(value):
+    """``value`` with every string in it valid Unicode: a lone surrogate (JSON lets a request
+    carry ``"\\ud800"``, which no UTF-8 answer can) is written out as its escape, the six
+    characters ``\\ud800``, instead of echoed."""
+    if isinstance(value, str):
+        return LONE_SURROGATE.sub(lambda m: f"\\u{ord(m[0]):04x}", value)
+    if isinstance(value, dict):
+        return {valid_text(k): valid_text(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [valid_text(v) for v in value]
+    return value
+
+
 def problem_body(status: int, detail: str, type_: str = "about:blank", **extra) -> dict:
-    return {"type": type_, "title": TITLES.get(status, "Error"), "status": status,
-            "detail": detail, **extra}
+    return valid_text({"type": type_, "title": TITLES.get(status, "Error"), "status": status,
+                       "detail": detail, **extra})
 
 
 def problem_response(status: int, detail: str, type_: str = "about:blank", headers=None,
@@ -161,12 +178,21 @@ def _shows_value(error: dict) -> bool:
     return not (isinstance(error.get("input"), dict) and kind in ("value_error", "assertion_error"))
 
 
-def validation_detail(errors, body: str | None = None) -> tuple[str, list[dict]]:
-    """One sentence naming each bad field and its value (quoted as JSON), and the list behind
-    it. A JSON syntax error names its line, column and character in ``body`` (the request's
+def validation_detail(errors, body: str | None = None,
+                      limit: int | None = None) -> tuple[str, list[dict], int]:
+    """One sentence naming each bad field and its value (quoted as JSON), the list behind it
+    (its first ``limit`` entries, ``GESTO_MAX_PROBLEMS`` by default, so that a request of many
+    bad values does not get an answer larger than itself), and how many were left out of the
+    list. A JSON syntax error names its line, column and character in ``body`` (the request's
     text) and the decoder's reason."""
+    if limit is None:
+        from service.settings import get_settings
+
+        limit = get_settings().max_problems
+    errors = list(errors)
+    omitted = max(len(errors) - limit, 0)
     items, sentences = [], []
-    for error in errors:
+    for error in errors[:limit]:
         loc = tuple(error.get("loc", ()))
         message = error.get("msg", "invalid")
         if error.get("type") == "json_invalid" and loc[:1] == ("body",) and len(loc) <= 2 \
@@ -184,8 +210,54 @@ def validation_detail(errors, body: str | None = None) -> tuple[str, list[dict]]
         if len(sentences) < 5:
             got = f" (got {quote_json(value)})" if shown and "input" in error else ""
             sentences.append(f"{field}: {message}{got}")
-    more = f"; and {len(items) - 5} more" if len(items) > 5 else ""
-    return "; ".join(sentences) + more, items
+    total = len(items) + omitted
+    more = f"; and {total - len(sentences)} more" if total > len(sentences) else ""
+    return "; ".join(sentences) + more, items, omitted
+
+
+# Python's json module refuses these with a ValueError or a RecursionError that names no
+# position: found again in the text, so the problem can say where.
+LONG_INTEGER = re.compile(r"\d{4300,}")
+
+
+def unparsable_json(text: str) -> str:
+    """Why ``text`` (a body Python's json could not read) is refused, and where."""
+    try:
+        json.loads(text)
+    except json.JSONDecodeError as error:
+        return f"invalid JSON at {json_position(text, error.pos)}: {error.msg}"
+    except ValueError as error:
+        found = LONG_INTEGER.search(text)
+        if found is not None:
+            return (f"invalid JSON at {json_position(text, found.start())}: an integer of "
+                    f"{len(found[0])} digits (at most 4299)")
+        return f"invalid JSON: {str(error)[:MAX_QUOTE]}"
+    except RecursionError:
+        depth, position = _deepest(text)
+        return (f"invalid JSON at {json_position(text, position)}: nested {depth} levels "
+                f"deep, more than the parser follows")
+    return "invalid JSON"
+
+
+def _deepest(text: str, limit: int = 500) -> tuple[int, int]:
+    """The nesting depth of ``text``'s arrays and objects (strings skipped) when it first
+    passes ``limit``, or its deepest, and the character where."""
+    depth, deepest, where, inside, escaped = 0, 0, 0, False, False
+    for i, c in enumerate(text):
+        if inside:
+            escaped, inside = (not escaped and c == "\\"), inside and (escaped or c != '"')
+            continue
+        if c == '"':
+            inside = True
+        elif c in "[{":
+            depth += 1
+            if depth > deepest:
+                deepest, where = depth, i
+                if depth > limit:
+                    break
+        elif c in "]}":
+            depth -= 1
+    return deepest, where
 
 
 def install(app: FastAPI) -> None:
@@ -207,12 +279,22 @@ def install(app: FastAPI) -> None:
                     body = request_text(await request.body())
                 except Exception:  # the body is gone (a stream): the character alone
                     body = None
-        detail, items = validation_detail(errors, body)
-        return problem_response(422, detail, INVALID_REQUEST, errors=items)
+        detail, items, omitted = validation_detail(errors, body)
+        extra = {"errors_omitted": omitted} if omitted else {}
+        return problem_response(422, detail, INVALID_REQUEST, errors=items, **extra)
 
     @app.exception_handler(StarletteHTTPException)
-    async def _http(_: Request, error: StarletteHTTPException):
-        return problem_response(error.status_code, str(error.detail), headers=error.headers)
+    async def _http(request: Request, error: StarletteHTTPException):
+        detail = str(error.detail)
+        if error.status_code == 400 and detail == "There was an error parsing the body":
+            # FastAPI's words for a body Python's json refuses without a JSONDecodeError.
+            try:
+                text = request_text(await request.body())
+            except Exception:  # the body is gone: FastAPI's words, then
+                text = None
+            if text is not None:
+                detail = "body: " + unparsable_json(text)
+        return problem_response(error.status_code, detail, headers=error.headers)
 
     for kind in (robots.RobotError, PlanningError, GenerativeError):
         @app.exception_handler(kind)

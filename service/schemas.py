@@ -53,10 +53,12 @@ def exactly_one_of(*fields: str) -> dict:
 
 
 class Strict(BaseModel):
-    """Request bodies: no unknown fields, no NaN or infinity (JSON has neither; Python's
-    parser accepts both, and 1e309 becomes infinity)."""
+    """Request bodies: each value of the type the spec says (no "7" for an integer, no "yes"
+    for a boolean: pydantic's strict mode, which still takes an integer for a number), no
+    unknown fields, no NaN or infinity (JSON has neither; Python's parser accepts both, and
+    1e309 becomes infinity)."""
 
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
 
 
 # --- robots -------------------------------------------------------------------------------
@@ -600,7 +602,13 @@ class Problem(BaseModel):
     title: str
     status: int
     detail: str
-    errors: list[FieldError] | None = Field(None, description="each invalid field (422)")
+    errors: list[FieldError] | None = Field(None, description="each invalid field (422), the "
+                                                      "first GESTO_MAX_PROBLEMS of them")
+    errors_omitted: int | None = Field(None, description="how many more invalid fields there "
+                                                         "are than the errors list holds")
+    estimate: int | None = Field(None, description="answer-too-large: the answer's estimated "
+                                                   "size [bytes]")
+    limit: int | None = Field(None, description="answer-too-large: GESTO_MAX_ANSWER_BYTES")
     unreachable: Unreachable | None = Field(None, description="unreachable-path: where and why")
 
 

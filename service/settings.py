@@ -31,6 +31,11 @@ class Settings(BaseSettings):
     # 10,000: generative.sample.MAX_SAMPLES (a test checks they agree).
     max_profiles: int = Field(100, ge=1, le=10_000, description="profiles in one request")
     max_duration: float = Field(10.0, gt=0, description="longest trajectory [s]")
+    max_answer_bytes: int = Field(16_000_000, ge=100_000, description="the largest answer "
+                                  "[bytes], estimated before computing (and again before "
+                                  "serializing) from samples x joints x items: beyond it, 422")
+    max_problems: int = Field(20, ge=1, le=1000, description="invalid fields listed in one "
+                              "422 problem; the rest are counted (errors_omitted)")
     max_profile_samples: int = Field(10_000, ge=3, le=1_000_000,
                                      description="samples in a user profile")
     request_timeout: float = Field(120.0, gt=0, description="compute time per request [s], "

@@ -10,6 +10,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import Response
 from pydantic import ValidationError
 
+import robots
 from robots import cancellation
 from service import compose
 from service.dependencies import Ready, compute
@@ -37,10 +38,25 @@ def _frame(resources, name: str) -> str:
     return resources.robot(name).base_frame
 
 
-def _answer(resources, request: TrajectoryRequest) -> TrajectoryResponse:
-    outcome = compose.run(resources, request)
+def _answer(resources, request: TrajectoryRequest, answer_limit: int | None = None
+            ) -> tuple[TrajectoryResponse, int]:
+    """The answer to ``request`` (refused past ``answer_limit`` bytes, ``compose.run``), and
+    its size's estimate."""
+    outcome = compose.run(resources, request, answer_limit)
     observe_stages(outcome.timings)
-    return compose.response_body(outcome, request, _frame(resources, request.robot))
+    size = compose.answer_bytes(request, len(outcome.plan.trajectory.joint_names),
+                                outcome.plan.duration)
+    return compose.response_body(outcome, request, _frame(resources, request.robot)), size
+
+
+def _json(model) -> Response:
+    """``model`` as a JSON answer, serialized here, in the computation's thread and within its
+    deadline, rather than on the event loop afterwards."""
+    return Response(model.model_dump_json(), media_type="application/json")
+
+
+def _answer_json(resources, request: TrajectoryRequest) -> Response:
+    return _json(_answer(resources, request)[0])
 
 
 @router.post("", response_model=TrajectoryResponse, name="plan_trajectory", responses=ERRORS)
@@ -48,7 +64,7 @@ async def plan_trajectory(request: TrajectoryRequest, resources: Ready,
                           http: Request) -> TrajectoryResponse:
     """Plan one movement: the profile, the joint trajectory, desired/planned/executed speeds,
     distortion and tracking metrics, warnings and the time each stage took."""
-    return await compute(http, resources, _answer, resources, request)
+    return await compute(http, resources, _answer_json, resources, request)
 
 
 @router.post("/batch", response_model=BatchResponse, name="plan_trajectories_batch",
@@ -57,22 +73,40 @@ async def plan_trajectories_batch(batch: BatchRequest, resources: Ready,
                                   http: Request) -> BatchResponse:
     """Up to GESTO_MAX_BATCH requests (50 unless set) in one call, answered in order; a
     failing item is reported in its place (as a problem) and does not fail the others."""
+    compose.check_answer_size(_batch_estimate(resources, batch),
+                              resources.settings.max_answer_bytes, "the batch's answer")
     return await compute(http, resources, _batch, resources, batch)
 
 
-def _batch(resources, batch: BatchRequest) -> BatchResponse:
+def _batch_estimate(resources, batch: BatchRequest) -> int:
+    """The batch's answer size, estimated before any item is computed: each item's at the
+    longest its profile can be (an item of an unknown robot fails in its place)."""
+    total = 0
+    for item in batch.items:
+        try:
+            joints = resources.robot(item.robot).dof
+        except robots.UnknownRobot:
+            continue
+        total += compose.answer_bytes(item, joints, compose.longest_duration(resources, item))
+    return total
+
+
+def _batch(resources, batch: BatchRequest) -> Response:
     results = []
+    budget = resources.settings.max_answer_bytes  # what the items' answers may still take
     for index, item in enumerate(batch.items):
         cancellation.check()  # a batch stops between items once its request is given up
         try:
-            results.append(BatchItem(index=index, ok=True, result=_answer(resources, item)))
+            answer, size = _answer(resources, item, budget)
+            budget -= size
+            results.append(BatchItem(index=index, ok=True, result=answer))
         except ProblemError as error:
             results.append(BatchItem(index=index, ok=False, problem=Problem(
                 **problem_body(error.status, error.detail, error.type))))
         except domain_error_types() as error:
             results.append(BatchItem(index=index, ok=False,
                                      problem=Problem(**domain_problem(error))))
-    return BatchResponse(results=results)
+    return _json(BatchResponse(results=results))
 
 
 # The PNG's bytes as binary content, so generated clients return them: image/png, and

@@ -86,8 +86,7 @@ def test_every_offending_value_is_json_and_bounded(client):
     request = {**BASE, "length": "long", "seed": "x" * 10_000, "extra": huge, "more": "a\"b"}
     body = _problem(_post(client, json.dumps(request)))
     detail = body["detail"]
-    assert 'length: Input should be a valid number, unable to parse string as a number ' \
-           '(got "long")' in detail
+    assert 'length: Input should be a valid number (got "long")' in detail
     assert '(got "a\\"b")' in detail  # JSON's escape, not Python's repr ('a"b')
     assert "(got '" not in detail  # no Python repr
     quoted = [part.split("(got ", 1)[1][:-1] for part in detail.split("; ") if "(got " in part]
@@ -157,14 +156,14 @@ def test_validation_detail_places_only_the_bodys_own_syntax_error():
     from service.problems import validation_detail
 
     text = '{"a": 1,}'
-    detail, items = validation_detail([{"type": "json_invalid", "loc": ("body", 8),
+    detail, items, _ = validation_detail([{"type": "json_invalid", "loc": ("body", 8),
                                         "msg": "JSON decode error", "input": {},
                                         "ctx": {"error": "Expecting property name enclosed "
                                                          "in double quotes"}}], text)
     assert detail == ("body: invalid JSON at line 1, column 9 (character 8): Expecting property "
                       "name enclosed in double quotes")
     # A field of its own holding JSON text (pydantic's Json type) keeps its name.
-    detail, items = validation_detail([{"type": "json_invalid", "loc": ("body", "config"),
+    detail, items, _ = validation_detail([{"type": "json_invalid", "loc": ("body", "config"),
                                         "msg": "Invalid JSON: EOF while parsing",
                                         "input": "{"}], None)
     assert detail == "config: Invalid JSON: EOF while parsing"
