@@ -11,6 +11,8 @@ services:
       # Required: the published port is public. Comma-separated keys.
       GESTO_API_KEYS: ${GESTO_API_KEYS:?set GESTO_API_KEYS to one or more comma-separated API keys}
       GESTO_REQUEST_TIMEOUT: "120"
+      # Every connection comes from the balancer, which caps connections per client itself.
+      GESTO_MAX_CLIENT_CONNECTIONS: "0"
     expose:
       - "8000"
     deploy:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from robots.errors import InvalidSpec, UnknownRobot
 from robots.robot import Robot
-from robots.spec import load_spec, spec_files
+from robots.spec import SPEC_DIR, load_spec, spec_files
 
 ROBOTS_DIR_ENV = "GESTO_ROBOTS_DIR"
 
@@ -61,7 +61,7 @@ def _scan() -> tuple[dict[str, Path], list[SpecProblem]]:
                                         "spec cannot replace it (rename the file and name)"))
             continue
         try:
-            load_spec(path)
+            load_spec(path, folder)
         except InvalidSpec as error:
             problems.append(SpecProblem(Path(error.file), error.field, error.problem))
             continue
@@ -120,10 +120,12 @@ def get_robot(name: str) -> Robot:
     if found is None:
         raise UnknownRobot(name, sorted(files))
     name = found
+    shipped = files[name].parent.resolve() == SPEC_DIR.resolve()
     path = files[name].resolve()
     with _lock:
         if path not in _cache:
-            robot = Robot(load_spec(path))
+            # A user's spec is read confined to its folder (robots.spec.read_confined).
+            robot = Robot(load_spec(files[name], None if shipped else folder))
             robot.mujoco_model()
             _cache[path] = robot
         _named[(folder, name)] = _cache[path]

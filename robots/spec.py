@@ -10,6 +10,9 @@ default.
 from __future__ import annotations
 
 import math
+import os
+import re
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -28,6 +31,15 @@ CONTROLLER_KINDS = ("rsdk_joint_trajectory_action", "icub_cartesian_controller",
 INTERPOLATIONS = ("bezier",)
 FEED_FORWARDS = ("inverse_dynamics", "none")
 PERTURBATION_KEYS = ("gain", "friction", "start_offset", "sensor_noise")
+# What one spec, or the URDF it names, may be: a spec is a few kB, a URDF of an arm a few
+# hundred (example-robot-data's largest is 0.6 MB).
+MAX_SPEC_BYTES = 256 * 1024
+MAX_URDF_BYTES = 8 * 1024 * 1024
+# A spec needs no YAML aliases; a few are allowed, and a file with more (an alias bomb: each
+# alias of a list of aliases multiplies what it builds) is refused before it is built.
+MAX_ALIASES = 16
+# YAML 1.1 reads 1e-3 (no dot) as text; a spec's number fields take it as the number it is.
+NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
 
 
 @dataclass(frozen=True)
@@ -126,9 +138,10 @@ class RobotSpec:
 class _Fields:
     """Reads one mapping of a spec, keeping the dotted path of each field for error messages."""
 
-    def __init__(self, file: Path, path: str, data: Any):
+    def __init__(self, file: Path, path: str, data: Any, folder: Path | None = None):
         self.file = file
         self.path = path
+        self.folder = folder  # a user's spec folder: the paths a spec names stay inside it
         if not isinstance(data, dict):
             self.fail(path or "<top>", f"expected a mapping, got {type(data).__name__}")
         self.data = data
@@ -156,7 +169,7 @@ class _Fields:
 
     def number(self, key: str, default: Any = ..., minimum: float | None = None,
                positive: bool = False) -> float:
-        value = self.raw(key, default)
+        value = _numeric(self.raw(key, default))
         if value is None and default is None:
             return None  # type: ignore[return-value]
         if isinstance(value, bool) or not isinstance(value, int | float) \
@@ -172,6 +185,8 @@ class _Fields:
         value = self.raw(key, default)
         if value is None and default is None:
             return None
+        if isinstance(value, list):
+            value = [_numeric(v) for v in value]
         ok = isinstance(value, list) and len(value) == 3 and all(
             isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
             for v in value
@@ -181,7 +196,15 @@ class _Fields:
         return frozen(value)
 
     def child(self, key: str, default: Any = ...) -> _Fields:
-        return _Fields(self.file, self.name(key), self.raw(key, default))
+        return _Fields(self.file, self.name(key), self.raw(key, default), self.folder)
+
+
+def _numeric(value: Any) -> Any:
+    """A YAML string that is a number written without a dot (``1e-300``, which YAML 1.1 reads
+    as text) as that number; anything else as it is."""
+    if isinstance(value, str) and NUMBER.fullmatch(value.strip()):
+        return float(value)
+    return value
 
 
 def _joint(fields: _Fields) -> JointSpec:
@@ -227,16 +250,62 @@ def _plane(fields: _Fields, name: str, shared_center: np.ndarray | None) -> Plan
     )
 
 
-def load_spec(file: str | Path) -> RobotSpec:
-    """Read and check one spec file. Raises ``InvalidSpec`` naming the file and the field."""
-    file = Path(file)
+def read_confined(file: Path, folder: Path | None, limit: int, what: str) -> bytes:
+    """The bytes of ``file``, a regular file of at most ``limit`` bytes inside ``folder`` (once
+    every link is followed), or ``InvalidSpec`` saying why not. Checked before it is opened,
+    so a FIFO, a device, a folder or a link loop is never read."""
     try:
-        data = yaml.safe_load(file.read_text())
+        resolved = Path(file).resolve(strict=True)
     except FileNotFoundError:
-        raise InvalidSpec(file, "<file>", "no such file") from None
+        raise InvalidSpec(file, "<file>", f"no such {what}") from None
+    except (RuntimeError, OSError) as error:  # a link loop, a name too long
+        raise InvalidSpec(file, "<file>", f"cannot follow its path ({error})") from None
+    if folder is not None and not resolved.is_relative_to(Path(folder).resolve()):
+        raise InvalidSpec(file, "<file>", f"the {what} is {resolved}, outside the spec "
+                          f"folder {Path(folder).resolve()}")
+    info = os.stat(resolved)
+    if not stat.S_ISREG(info.st_mode):
+        raise InvalidSpec(file, "<file>", f"not a regular file (a folder, a device, a pipe "
+                          f"or a socket): a {what} must be one")
+    if info.st_size > limit:
+        raise InvalidSpec(file, "<file>", f"{info.st_size} bytes, more than the "
+                          f"{limit} a {what} may have")
+    with open(resolved, "rb") as handle:
+        data = handle.read(limit + 1)
+    if len(data) > limit:  # it grew since it was looked at
+        raise InvalidSpec(file, "<file>", f"more than the {limit} bytes a {what} may have")
+    return data
+
+
+def parse_yaml(file: Path, text: str):
+    """``text`` as YAML (the safe loader), refusing more than ``MAX_ALIASES`` aliases before
+    anything is built."""
+    try:
+        aliases = sum(isinstance(token, yaml.AliasToken) for token in yaml.scan(text))
+        if aliases > MAX_ALIASES:
+            raise InvalidSpec(file, "<file>", f"{aliases} YAML aliases, more than the "
+                              f"{MAX_ALIASES} a spec may use")
+        return yaml.safe_load(text)
     except yaml.YAMLError as error:
         raise InvalidSpec(file, "<file>", f"not valid YAML ({error})") from None
-    top = _Fields(file, "", data)
+    except RecursionError:
+        raise InvalidSpec(file, "<file>", "not valid YAML (nested too deep)") from None
+
+
+def load_spec(file: str | Path, folder: str | Path | None = None) -> RobotSpec:
+    """Read and check one spec file. Raises ``InvalidSpec`` naming the file and the field.
+
+    ``folder`` (a user's spec folder) confines what is read: the spec, and the URDF it names
+    by path, must be regular files of bounded size inside it (``read_confined``)."""
+    file = Path(file)
+    confined = Path(folder) if folder is not None else None
+    raw = read_confined(file, confined, MAX_SPEC_BYTES, "spec")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise InvalidSpec(file, "<file>", f"not UTF-8 text (byte {error.start})") from None
+    data = parse_yaml(file, text)
+    top = _Fields(file, "", data, confined)
 
     urdf = top.child("urdf")
     joints_raw = top.raw("joints")
@@ -308,9 +377,17 @@ def _urdf(fields: _Fields) -> UrdfSource:
         if set(fields.data) != {"path"}:
             fields.fail(fields.name("path"), "a URDF file is given by path alone, without "
                         "source or model")
-        path = (fields.file.parent / fields.string("path")).resolve()
-        if not path.is_file():
-            fields.fail(fields.name("path"), f"no such file {str(path)!r}")
+        path = fields.file.parent / fields.string("path")
+        if fields.folder is None:
+            path = path.resolve()
+            if not path.is_file():
+                fields.fail(fields.name("path"), f"no such file {str(path)!r}")
+        else:  # a user's spec: the URDF is a bounded regular file inside its folder
+            try:
+                read_confined(path, fields.folder, MAX_URDF_BYTES, "URDF")
+            except InvalidSpec as error:
+                fields.fail(fields.name("path"), error.problem)
+            path = path.resolve()
         return UrdfSource(source="file", model=str(path))
     return UrdfSource(source=fields.string("source", URDF_SOURCES), model=fields.string("model"))
 
@@ -333,6 +410,7 @@ def _controller(ctrl: _Fields) -> ControllerSpec:
 
 
 def spec_files(robots_dir: str | Path | None = None) -> dict[str, Path]:
-    """Spec files by robot name (the file stem): the shipped ones, or those of ``robots_dir``."""
+    """Spec files by robot name (the file stem): the shipped ones, or those of ``robots_dir``
+    (every ``*.yaml`` name there; ``load_spec`` with the folder decides which are specs)."""
     folder = SPEC_DIR if robots_dir is None else Path(robots_dir)
     return {p.stem: p for p in sorted(folder.glob("*.yaml"))}

@@ -104,7 +104,7 @@ def create_app(settings: Settings | None = None, wait: bool = False) -> FastAPIO
     # Outermost last: CORS, then the access log and metrics (so every answer, a gate's 401 or
     # 413 included, is logged), then the gate.
     app.add_middleware(RequestGate, max_bytes=settings.max_body_bytes,
-                       api_keys=settings.api_keys)
+                       api_keys=settings.api_keys, body_timeout=settings.body_timeout)
     app.add_middleware(Observe)
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins,

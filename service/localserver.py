@@ -116,6 +116,7 @@ http {{
     map $http_x_request_id $request_id_out {{ default $http_x_request_id; "" $request_id; }}
     log_format upstream '$request_method $uri $status $upstream_addr';
     access_log {tmp}/access.log upstream;
+    limit_conn_zone $binary_remote_addr zone=per_client:1m;
     client_body_temp_path {tmp}/body;
     proxy_temp_path {tmp}/proxy;
     fastcgi_temp_path {tmp}/fastcgi;

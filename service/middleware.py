@@ -4,7 +4,10 @@
    before its body is read, so a client learns it is not allowed before it learns its body
    is wrong. The key's identity (its position in the list) goes to the access log.
 2. **Size**: a body over ``GESTO_MAX_BODY_BYTES``, declared or streamed (chunked), is 413.
-3. **Type and encoding**: a POST body must be JSON (``application/json`` or ``+json``): 415
+3. **Time**: a body not received whole within ``GESTO_BODY_TIMEOUT`` seconds of its head is
+   answered 408 and its connection closed, so a client trickling a body cannot hold a
+   connection (and a computation slot's worth of memory) for long.
+4. **Type and encoding**: a POST body must be JSON (``application/json`` or ``+json``): 415
    otherwise, naming the type sent; and UTF-8: 400 otherwise, naming the byte.
 
 The body is read whole here (it is bounded) and handed on as one message.
@@ -12,24 +15,37 @@ The body is read whole here (it is bounded) and handed on as one message.
 
 from __future__ import annotations
 
+import asyncio
+import time
+
 from service.problems import problem_response
 from service.security import key_matches
 
 JSON_TYPES = ("application/json",)
+CREDENTIALS = ("authorization", "x-api-key")
 
 
 class RequestGate:
-    def __init__(self, app, max_bytes: int, api_keys=()):
+    def __init__(self, app, max_bytes: int, api_keys=(), body_timeout: float = 10.0):
         self.app = app
         self.max_bytes = max_bytes
         self.api_keys = list(api_keys)
+        self.body_timeout = body_timeout
 
     async def __call__(self, scope, receive, send):
         if scope["type"] != "http":
             return await self.app(scope, receive, send)
-        headers = {k.decode("latin-1").lower(): v.decode("latin-1")
-                   for k, v in scope.get("headers") or []}
+        raw = [(k.decode("latin-1").lower(), v.decode("latin-1"))
+               for k, v in scope.get("headers") or []]
+        headers = dict(raw)
         if self.api_keys and scope["path"].startswith("/v1"):
+            repeated = [name for name in CREDENTIALS if sum(k == name for k, _ in raw) > 1]
+            if repeated:
+                return await problem_response(
+                    401, f"send one {repeated[0]} header, not "
+                    f"{sum(k == repeated[0] for k, _ in raw)}: which key is meant is not "
+                    f"guessed", "urn:gesto:problem:unauthorized",
+                    headers={"WWW-Authenticate": "Bearer"})(scope, receive, send)
             position = _key_position(headers, self.api_keys)
             if position is None:
                 what = "missing" if _presented(headers) is None else "not valid"
@@ -52,8 +68,15 @@ class RequestGate:
                 f"Content-Type {shown}", "urn:gesto:problem:unsupported-media-type",
             )(scope, receive, send)
         body = bytearray()
+        deadline = time.monotonic() + self.body_timeout
         while True:
-            message = await receive()
+            try:
+                message = await asyncio.wait_for(receive(), deadline - time.monotonic())
+            except TimeoutError:
+                return await problem_response(
+                    408, f"the request body did not arrive within {self.body_timeout:g} s "
+                    f"(GESTO_BODY_TIMEOUT): {len(body)} bytes came", "urn:gesto:problem:"
+                    "body-timeout", headers={"Connection": "close"})(scope, receive, send)
             if message["type"] == "http.disconnect":
                 return
             body += message.get("body", b"")

@@ -61,7 +61,7 @@ def check_spec_file(path: str | Path) -> SpecReport:
     path = Path(path)
     report = SpecReport(path)
     try:
-        robot = Robot(load_spec(path))
+        robot = Robot(load_spec(path, path.parent))  # what it names stays in its folder
     except BUILD_ERRORS as error:
         report.problems.append(build_problem(error, path))
         return report

@@ -5,7 +5,14 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    field_validator,
+    model_validator,
+)
 from typing_extensions import TypeAliasType
 
 from service.settings import get_settings
@@ -50,6 +57,19 @@ def exactly_one_of(*fields: str) -> dict:
             other: {"type": "null"} for other in fields if other != name}}}
             for name in fields],
     }
+
+
+def _integral(value):
+    """A JSON number with no fraction (``15.0``) as the integer it is: JSON Schema's
+    ``integer`` includes it; a string or a boolean stays what it is, and is refused."""
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    return value
+
+
+# An integer field of a request: the spec's "integer" exactly (strict mode alone would refuse
+# 15.0, which the spec allows).
+Integer = Annotated[int, BeforeValidator(_integral)]
 
 
 class Strict(BaseModel):
@@ -163,9 +183,9 @@ class ProfileRequest(Strict):
 
     style: Style | None = None
     carefulness: float | None = Field(None, ge=0.0, le=1.0)
-    n: int = Field(1, ge=1, le=LIMITS["max_profiles"],
+    n: Integer = Field(1, ge=1, le=LIMITS["max_profiles"],
                    description="how many profiles (at most GESTO_MAX_PROFILES)")
-    seed: int = Field(0, ge=0, le=MAX_SEED)
+    seed: Integer = Field(0, ge=0, le=MAX_SEED)
 
     @model_validator(mode="after")
     def _one_style(self):
@@ -281,7 +301,7 @@ class TrajectoryRequest(Strict):
     carefulness: float | None = Field(None, ge=0.0, le=1.0,
                                       description="sample a blended style, 0 to 1")
     profile: UserProfile | None = Field(None, description="use this speed profile instead")
-    seed: int = Field(0, ge=0, le=MAX_SEED, description="sampling and simulation seed")
+    seed: Integer = Field(0, ge=0, le=MAX_SEED, description="sampling and simulation seed")
     mode: Mode = Field("closest", description="closest: nearest the profile within the limits; "
                        "legible: closest, slowed as little as needed for the predicted execution "
                        "to read as its style; time_optimal; scaled; exact")
@@ -293,7 +313,7 @@ class TrajectoryRequest(Strict):
     length: float | None = Field(None, ge=MIN_LENGTH, le=5.0, description="a plane's path "
                                  "length [m]; the plane's own if unset")
     validate_: bool = Field(True, alias="validate", description="simulate in MuJoCo")
-    repetitions: int = Field(1, ge=1, le=LIMITS["max_repetitions"],
+    repetitions: Integer = Field(1, ge=1, le=LIMITS["max_repetitions"],
                              description="simulated repetitions (at most "
                                          "GESTO_MAX_REPETITIONS)")
     format: TrajectoryFormat = Field(
@@ -324,9 +344,11 @@ class TrajectoryRequest(Strict):
 # each declared as TrajectoryRequest declares it; the endpoint then validates them as a
 # TrajectoryRequest, so its rules and errors are the POST form's.
 BagStorage = TypeAliasType("BagStorage", Literal["mcap", "sqlite3"])
+# Only fields any combination of which a query can give (a query's parameters are each
+# optional on their own: no rule across them can be stated in the spec): carefulness, if
+# given, sets the style; min_legibility, which only some modes take, needs the POST form.
 TRAJECTORY_QUERY_FIELDS = ("robot", "plane", "length", "orientation", "style", "carefulness",
-                           "seed", "mode", "min_legibility", "control_rate", "validate_",
-                           "repetitions")
+                           "seed", "mode", "control_rate", "validate_", "repetitions")
 
 
 def _trajectory_query() -> type[BaseModel]:
@@ -340,6 +362,10 @@ def _trajectory_query() -> type[BaseModel]:
     # The one goal a query gives: required here.
     fields["plane"] = (str, Field(max_length=NAME_LENGTH, description="goal: that plane's "
                                   "straight line (frontal, sagittal or oblique)"))
+    fields["style"] = (Style, Field("careful", description="the style to sample (careful "
+                                    "unless given); carefulness, if given, decides instead"))
+    fields["carefulness"] = (float | None, Field(None, ge=0.0, le=1.0, description="the "
+                             "carefulness to sample, in [0, 1]; given, it decides the style"))
     fields["storage"] = (BagStorage, Field("mcap", description="mcap (one .mcap file) or "
                                            "sqlite3 (one .db3 file)"))
     return create_model("TrajectoryBagQuery",

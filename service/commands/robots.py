@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
 import numpy as np
 
@@ -162,7 +163,7 @@ def _robot_from(name_or_file: str):
     from robots.spec import load_spec
 
     if name_or_file.endswith((".yaml", ".yml")):
-        return robots.Robot(load_spec(name_or_file))
+        return robots.Robot(load_spec(name_or_file, Path(name_or_file).parent))
     return robots.get_robot(name_or_file)
 
 

@@ -25,7 +25,7 @@ def run_serve(args: argparse.Namespace) -> int:
 
     import uvicorn
 
-    from service.protocol import HeaderTimeoutH11Protocol
+    from service.protocol import GestoH11Protocol
     from service.settings import Settings
 
     overrides = {k: v for k, v in (("host", args.host), ("port", args.port),
@@ -46,7 +46,7 @@ def run_serve(args: argparse.Namespace) -> int:
         uvicorn.run("service.app:create_app", factory=True, host=settings.host,
                     port=settings.port, workers=settings.workers, log_level=settings.log_level,
                     access_log=False, limit_concurrency=settings.max_connections,
-                    timeout_keep_alive=settings.keep_alive, http=HeaderTimeoutH11Protocol)
+                    timeout_keep_alive=settings.keep_alive, http=GestoH11Protocol)
     finally:
         if created is not None:  # the metrics files are this run's: nothing is left behind
             import shutil

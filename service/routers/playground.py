@@ -59,7 +59,7 @@ def asset(name: str) -> Response:
 
 
 class FramesRequest(BaseModel):
-    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False, strict=True)
 
     robot: str = Field(max_length=64)
     positions: list[Annotated[list[float], Field(max_length=64)]] = Field(

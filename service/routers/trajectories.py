@@ -173,9 +173,12 @@ async def plan_trajectory_bag(request: TrajectoryRequest, resources: Ready, http
 async def get_trajectory_bag(query: Annotated[TrajectoryBagQuery, Query()], resources: Ready,
                              http: Request) -> Response:
     """POST /v1/trajectories/bag for a plane's line, its fields as query parameters (start,
-    target, waypoints and a profile of your own need the POST form); checked as the POST
+    target, waypoints, a profile of your own and min_legibility need the POST form); the
+    style is careful unless given, and carefulness, if given, decides it; checked as the POST
     body is, with the same errors."""
     values = query.model_dump(by_alias=True, exclude={"storage"})
+    if values["carefulness"] is not None:  # it decides the style (the parameter says so)
+        values["style"] = None
     try:
         request = TrajectoryRequest.model_validate(values)
     except ValidationError as error:

@@ -130,18 +130,32 @@ def test_get_and_post_give_the_same_bag(client):
     assert posted.content == got.content
 
 
+def test_a_query_takes_any_mix_of_its_parameters(client):
+    """Each query parameter is optional on its own (no rule across them fits in the spec):
+    the style is careful unless given, and carefulness, if given, decides it."""
+    plain = client.get("/v1/trajectories/bag", params={"robot": "baxter", "plane": "frontal",
+                                                       "validate": False})
+    careful = client.get("/v1/trajectories/bag", params={**REQUEST, "validate": False,
+                                                         "style": "careful"})
+    assert plain.status_code == careful.status_code == 200
+    assert plain.content == careful.content
+    both = client.get("/v1/trajectories/bag", params={**REQUEST, "validate": False,
+                                                      "style": "careful", "carefulness": 0.2})
+    unstyled = {k: v for k, v in REQUEST.items() if k != "style"}
+    alone = client.get("/v1/trajectories/bag", params={**unstyled, "validate": False,
+                                                       "carefulness": 0.2})
+    assert both.status_code == 200 and both.content == alone.content != plain.content
+
+
 @pytest.mark.parametrize(("method", "query", "body", "status", "words"), [
     ("post", "storage=zip", REQUEST, 422, "storage: Input should be 'mcap' or 'sqlite3'"),
     ("get", {**REQUEST, "storage": "bag"}, None, 422, "storage"),
-    ("get", {**REQUEST, "carefulness": 0.5}, None, 422,
-     "query: Value error, give exactly one of style, carefulness or profile"),
-    ("get", {"robot": "baxter", "plane": "frontal"}, None, 422, "give exactly one of style"),
     ("get", {"robot": "baxter", "style": "careful"}, None, 422, "plane: Field required"),
     ("get", {**REQUEST, "colour": "red"}, None, 422, "colour"),
     ("get", {**REQUEST, "seed": -1}, None, 422, "seed"),
     ("get", {"robot": "baxter", "plane": "frontal", "carefulness": "nan"}, None, 422,
      "carefulness: Input should be a finite number"),
-    ("get", {**REQUEST, "min_legibility": 0.8, "mode": "exact"}, None, 422, "min_legibility"),
+    ("get", {**REQUEST, "min_legibility": 0.8}, None, 422, "min_legibility"),  # POST's alone
     ("get", {**REQUEST, "robot": "r2d2"}, None, 404, "known robots: baxter"),
     ("get", {**REQUEST, "plane": "diagonal"}, None, 404, "known planes"),
     ("post", "", {**REQUEST, "plane": None}, 422, "give exactly one goal"),

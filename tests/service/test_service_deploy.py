@@ -256,7 +256,7 @@ def _written(settings, *chunks: bytes) -> list[bytes]:
     from uvicorn.server import ServerState
 
     from service.app import create_app
-    from service.protocol import HeaderTimeoutH11Protocol
+    from service.protocol import GestoH11Protocol
 
     class Transport(asyncio.Transport):
         def __init__(self):
@@ -283,9 +283,9 @@ def _written(settings, *chunks: bytes) -> list[bytes]:
             pass
 
     async def main():
-        config = Config(app=create_app(settings), http=HeaderTimeoutH11Protocol, lifespan="off")
+        config = Config(app=create_app(settings), http=GestoH11Protocol, lifespan="off")
         config.load()
-        protocol = HeaderTimeoutH11Protocol(config=config, server_state=ServerState(),
+        protocol = GestoH11Protocol(config=config, server_state=ServerState(),
                                             app_state={})
         transport = Transport()
         protocol.connection_made(transport)
