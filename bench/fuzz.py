@@ -9,6 +9,7 @@ and runs the schemathesis CLI against its spec; exits with schemathesis's status
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 import tempfile
@@ -18,8 +19,11 @@ from generative.checkpoint import DEFAULT_CHECKPOINT
 from service.localserver import serve
 
 KEY = "fuzz-bench-key"
-# The suite's one exception (422 accepted where the arm's geometry decides): see the file.
-CONFIG = Path(__file__).resolve().parents[1] / "tests" / "service" / "schemathesis.toml"
+# The suite's one exception (a 422 accepted where the arm's geometry decides, and only then):
+# see the two files.
+FOLDER = Path(__file__).resolve().parents[1] / "tests" / "service"
+CONFIG = FOLDER / "schemathesis.toml"
+HOOKS = {"SCHEMATHESIS_HOOKS": "schemathesis_hooks", "PYTHONPATH": str(FOLDER)}
 
 
 def main() -> int:
@@ -36,7 +40,7 @@ def main() -> int:
              "--phases", "examples,coverage,fuzzing,stateful",
              "--max-examples", str(args.max_examples), "--seed", str(args.seed),
              "--request-timeout", "120", "--report-dir", reports, "-H", f"X-API-Key: {KEY}"],
-            cwd=reports).returncode
+            cwd=reports, env={**os.environ, **HOOKS}).returncode
 
 
 if __name__ == "__main__":

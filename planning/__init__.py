@@ -4,8 +4,10 @@ from planning.cartesian import CartesianPath, cartesian_path
 from planning.errors import (
     InfeasibleProfile,
     InvalidArgument,
+    InvalidStart,
     PlanningError,
     RetimingFailed,
+    UnplannableGoal,
     UnreachablePath,
 )
 from planning.ik import JointPath, joint_path
@@ -25,6 +27,7 @@ __all__ = [
     "Envelope",
     "InfeasibleProfile",
     "InvalidArgument",
+    "InvalidStart",
     "JointPath",
     "JointTrajectory",
     "Plan",
@@ -34,6 +37,7 @@ __all__ = [
     "Retiming",
     "RetimingFailed",
     "TrackingMetrics",
+    "UnplannableGoal",
     "UnreachablePath",
     "Validation",
     "cartesian_path",

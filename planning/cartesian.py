@@ -17,7 +17,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from toppra.interpolator import AbstractGeometricPath
 
-from planning.errors import InvalidArgument
+from planning.errors import InvalidArgument, UnplannableGoal
 from robots import Robot
 from robots.arrays import frozen
 
@@ -182,10 +182,11 @@ def check_point(point, name: str) -> np.ndarray:
 
 def _check_length(length: float, what: str) -> None:
     if length < MIN_LENGTH:
-        raise InvalidArgument(f"{what} is {length * 1000:.3f} mm long: under "
+        raise UnplannableGoal(f"{what} is {length * 1000:.3f} mm long: under "
                               f"{MIN_LENGTH * 1000:g} mm there is no movement to plan")
     if length > MAX_LENGTH:
-        raise InvalidArgument(f"{what} is {length:.2f} m long, more than {MAX_LENGTH:g} m")
+        raise UnplannableGoal(f"{what} is {length:.2f} m long, more than {MAX_LENGTH:g} m, "
+                              f"farther than any arm here reaches")
 
 
 def _rotation(robot: Robot, start: np.ndarray, orientation: str) -> np.ndarray | None:
@@ -224,7 +225,7 @@ def through(robot: Robot, start: np.ndarray, waypoints, orientation: str = "hold
         gap = float(np.linalg.norm(points[-1] - points[-2]))
         if gap < MIN_LENGTH:
             before = "the hand at start" if i == 0 else f"waypoints[{i - 1}]"
-            raise InvalidArgument(f"waypoints[{i}] is {gap * 1000:.3f} mm from {before}: "
+            raise UnplannableGoal(f"waypoints[{i}] is {gap * 1000:.3f} mm from {before}: "
                                   f"consecutive points must be at least "
                                   f"{MIN_LENGTH * 1000:g} mm apart")
     chord = float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())

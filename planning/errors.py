@@ -9,6 +9,17 @@ class InvalidArgument(PlanningError):
     """An argument is out of its accepted range (length, control rate, profile, mode...)."""
 
 
+class InvalidStart(InvalidArgument):
+    """``start`` does not fit the robot: a joint it does not have, one of its joints missing,
+    or a value outside that joint's range (which joints a robot has, and their ranges, are
+    the robot's, not the request's schema)."""
+
+
+class UnplannableGoal(InvalidArgument):
+    """The goal's geometry rules it out: a point beyond the arm's reach, or a path too short
+    to be a movement or longer than any arm here reaches."""
+
+
 class UnreachablePath(PlanningError):
     """IK found no configuration within tolerance at some point of the path."""
 

@@ -24,7 +24,7 @@ from planning.cartesian import (
     plane_from,
     through,
 )
-from planning.errors import InvalidArgument
+from planning.errors import InvalidArgument, InvalidStart, UnplannableGoal
 from robots import Robot
 
 REACH_SAMPLES = 4000  # random configurations whose hand positions bound the reach
@@ -40,11 +40,11 @@ def check_start(robot: Robot, start) -> np.ndarray:
                               f"{', '.join(robot.joint_names)}; got {type(start).__name__}")
     unknown = [name for name in start if name not in robot.joint_names]
     if unknown:
-        raise InvalidArgument(f"start: {robot.name} has no joint {unknown[0]!r}; its joints: "
+        raise InvalidStart(f"start: {robot.name} has no joint {unknown[0]!r}; its joints: "
                               f"{', '.join(robot.joint_names)}")
     missing = [name for name in robot.joint_names if name not in start]
     if missing:
-        raise InvalidArgument(f"start: joint {missing[0]} is missing; start must give every "
+        raise InvalidStart(f"start: joint {missing[0]} is missing; start must give every "
                               f"joint of {robot.name} ({', '.join(robot.joint_names)})")
     q = np.empty(robot.dof)
     lower, upper = robot.limits.position_lower, robot.limits.position_upper
@@ -55,7 +55,7 @@ def check_start(robot: Robot, start) -> np.ndarray:
             raise InvalidArgument(f"start: joint {name} must be a finite number of radians, got "
                                   f"{value!r}")
         if not lower[i] <= value <= upper[i]:
-            raise InvalidArgument(f"start: joint {name} = {value!r} rad lies outside its limits "
+            raise InvalidStart(f"start: joint {name} = {value!r} rad lies outside its limits "
                                   f"[{lower[i]:.4f}, {upper[i]:.4f}] rad")
         q[i] = float(value)
     return q
@@ -86,7 +86,7 @@ def check_within_reach(robot: Robot, point: np.ndarray, name: str) -> None:
     center, radius = reach(robot)
     distance = float(np.linalg.norm(point - center))
     if distance > radius:
-        raise InvalidArgument(
+        raise UnplannableGoal(
             f"{name} [{', '.join(f'{v:.3f}' for v in point)}] m is {distance:.2f} m from "
             f"{robot.name}'s first joint, beyond the arm's reach (about {radius:.2f} m)")
 

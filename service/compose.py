@@ -136,7 +136,8 @@ def run(resources: Resources, request: TrajectoryRequest, answer_limit: int | No
     duration = profile.dt * (len(profile.speed) - 1)
     if duration > resources.settings.max_duration:
         raise ProblemError(422, f"the profile lasts {duration:.2f} s, more than the "
-                                f"{resources.settings.max_duration:g} s this service plans")
+                                f"{resources.settings.max_duration:g} s this service plans "
+                                f"(GESTO_MAX_DURATION)", "urn:gesto:problem:profile-too-long")
     check_answer_size(answer_bytes(request, robot.dof, duration), limit, "the answer")
     plan = planning.plan(robot, request.plane, profile, mode=request.mode,
                          control_rate=request.control_rate, length=request.length,

@@ -59,7 +59,7 @@ def test_an_unreachable_goal_says_where_and_why(client):
     assert response.status_code == 422
     problem = response.json()
     assert problem["type"] in ("urn:gesto:problem:unreachable-path",
-                               "urn:gesto:problem:invalid-argument")
+                               "urn:gesto:problem:unplannable-goal")
     if problem["type"].endswith("unreachable-path"):
         where = problem["unreachable"]
         assert 0 <= where["fraction"] <= 1 and len(where["point"]) == 3 and where["reason"]

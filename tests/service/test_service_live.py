@@ -129,18 +129,24 @@ def test_fuzz_finds_no_server_error_and_no_spec_break(live, tmp_path):
     operation with all of its checks (server errors, status codes, content types, response
     schemas, negative data rejected, valid data accepted, authentication enforced, ...):
     examples, coverage, fuzzing and stateful phases, seeded. One exception, in
-    ``schemathesis.toml`` beside this file: a 422 counts as accepting valid data on the
-    operations whose feasibility depends on the arm's geometry (a target out of reach). A longer
-    run: bench/fuzz.py."""
+    ``schemathesis.toml`` and ``schemathesis_hooks.py`` beside this file: a 422 to valid data
+    is accepted on the operations that plan or place the arm only when its problem type says
+    the arm's geometry decided (a target out of reach, a start outside its joints' ranges). A
+    longer run: bench/fuzz.py."""
     tool = Path(sys.executable).with_name("schemathesis")
+    hooks = {"SCHEMATHESIS_HOOKS": "schemathesis_hooks",
+             "PYTHONPATH": str(Path(__file__).parent)}
     run = subprocess.run(
         [str(tool), "--config-file", str(Path(__file__).with_name("schemathesis.toml")),
          "run", f"{live}/openapi.json", "--checks", "all",
          "--phases", "examples,coverage,fuzzing,stateful", "--max-examples", "12",
          "--seed", "0", "--request-timeout", "60", "--report-dir", str(tmp_path),
          "-H", f"X-API-Key: {KEY}"],
-        capture_output=True, text=True, timeout=600, cwd=tmp_path)
+        capture_output=True, text=True, timeout=600, cwd=tmp_path, env={**os.environ, **hooks})
     assert run.returncode == 0, run.stdout[-4000:]
+    assert "refused_only_where_geometry_decides" in subprocess.run(
+        [str(tool), "run", "--help"], capture_output=True, text=True,
+        env={**os.environ, **hooks}).stdout
     assert " passed" in run.stdout and "failures" not in run.stdout.split("SUMMARY")[-1]
 
 
