@@ -6,7 +6,6 @@ reason, quickly; every other robot, shipped or the user's, is served."""
 from __future__ import annotations
 
 import os
-import shutil
 import time
 from pathlib import Path
 
@@ -22,12 +21,8 @@ SHIPPED = ["baxter", "icub", "panda", "ur5e"]
 
 
 @pytest.fixture
-def folder(tmp_path, monkeypatch):
-    folder = tmp_path / "my_robots"
-    folder.mkdir()
-    shutil.copy(EXAMPLE, folder / "ur5.yaml")
-    monkeypatch.setenv(robots.ROBOTS_DIR_ENV, str(folder))
-    return folder
+def folder(user_dir):
+    return user_dir
 
 
 def _problems(folder: Path) -> dict[str, str]:

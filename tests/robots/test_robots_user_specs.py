@@ -21,15 +21,6 @@ from service.robot_check import check_spec_file
 EXAMPLE = Path(__file__).parent / "specs" / "ur5.yaml"
 
 
-@pytest.fixture
-def user_dir(tmp_path, monkeypatch):
-    folder = tmp_path / "my_robots"
-    folder.mkdir()
-    shutil.copy(EXAMPLE, folder / "ur5.yaml")
-    monkeypatch.setenv(robots.ROBOTS_DIR_ENV, str(folder))
-    return folder
-
-
 def _write(folder: Path, name: str, edit) -> Path:
     data = yaml.safe_load(EXAMPLE.read_text())
     data["name"] = name
