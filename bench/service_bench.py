@@ -1,5 +1,5 @@
 """HTTP overhead: end-to-end latency of a validated trajectory request against the service's
-own work for it in process (``compose.run`` and the response object, with the same resources:
+own work for it in process (``pipeline.run`` and the document, with the same resources:
 both legibility judges) [target: at most 1.2x], and the response size at 100 Hz [target: under
 200 kB]. Measured in one run, interleaved seed by seed, medians.
 
@@ -30,7 +30,8 @@ import planning
 import robots
 from generative import CarefulnessClassifier, Sampler
 from generative.checkpoint import DEFAULT_CHECKPOINT
-from service import compose
+from service import pipeline
+from service.document import document
 from service.localserver import serve
 from service.resources import load_resources
 from service.schemas import TrajectoryRequest
@@ -46,13 +47,12 @@ CASES = [
 
 def in_process(resources, case: dict, seeds: list[int]) -> list[float]:
     """The service's own work for each request, in this process: the same resources (both
-    legibility judges), ``compose.run`` and the response object, without HTTP and JSON."""
+    legibility judges), ``pipeline.run`` and the document, without HTTP and JSON."""
     times = []
     for seed in seeds:
         started = time.perf_counter()
         request = TrajectoryRequest(**case, seed=seed)
-        outcome = compose.run(resources, request)
-        compose.response_body(outcome, request, resources.robots[request.robot].base_frame)
+        document(pipeline.run(resources, request.pipeline_request()))
         times.append(time.perf_counter() - started)
     return times
 

@@ -95,7 +95,7 @@ def plan(robot: Robot | str, plane: str | None, profile: Profile, mode: str = "c
          repetitions: int = 1, seed: int = 0, classifier: Classifier | None = None,
          style: str | None = None, judge: Classifier | None = None,
          min_legibility: float | None = None, *, start=None, target=None, waypoints=None,
-         orientation: str = "hold") -> Plan:
+         orientation: str = "hold", perturb: bool | None = None) -> Plan:
     """Plan ``profile`` (anything with ``dt`` [s] and ``speed`` [m/s]) on ``robot`` (a
     ``Robot`` or its name), retimed in ``mode`` (one of ``MODES``) and sampled at
     ``control_rate`` [Hz], to exactly one goal (``planning.goals``):
@@ -111,10 +111,11 @@ def plan(robot: Robot | str, plane: str | None, profile: Profile, mode: str = "c
     turn (``Plan.tilt`` says how far it did).
 
     ``validate`` runs the trajectory in MuJoCo ``repetitions`` times (perturbed with seeds
-    ``seed``, ``seed + 1``, ... when more than one) and attaches the tracking metrics of each
-    and their median (``Plan.validation``). ``classifier`` (speed, dt) -> P(careful) adds the
-    legibility of the desired, planned and executed speed for ``style`` (default: the
-    profile's own ``style``), ``judge`` a second judge's (``planning.legibility``).
+    ``seed``, ``seed + 1``, ... when more than one, or as ``perturb`` says) and attaches the
+    tracking metrics of each and their median (``Plan.validation``). ``classifier`` (speed,
+    dt) -> P(careful) adds the legibility of the desired, planned and executed speed for
+    ``style`` (default: the profile's own ``style``), ``judge`` a second judge's
+    (``planning.legibility``).
 
     ``mode="legible"`` (``planning.legible``) needs ``classifier``: it retimes the profile,
     slowed as little as it must be, so that its predicted execution reads as ``style`` with
@@ -184,7 +185,8 @@ def plan(robot: Robot | str, plane: str | None, profile: Profile, mode: str = "c
     if validate:
         clock = time.perf_counter()
         checked = validation.validate(arm, desired, retiming.trajectory, repetitions, seed,
-                                      classifier=classifier, style=style, judge=judge)
+                                      classifier=classifier, style=style, judge=judge,
+                                      perturb=perturb)
         _lap(timings, "simulation", clock)
     timings["total"] = sum(timings.values())
 

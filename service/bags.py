@@ -105,7 +105,7 @@ def trajectory_message(trajectory):
 
 def joint_state_messages(states: JointStates):
     """(bag time [ns], ``sensor_msgs/msg/JointState``) for every sample of ``states``."""
-    from service.compose import seconds_nanoseconds
+    from service.document import seconds_nanoseconds
 
     types = _typestore().types
     Time, Header = types["builtin_interfaces/msg/Time"], types["std_msgs/msg/Header"]
@@ -150,7 +150,7 @@ def plan_states(plan) -> JointStates | None:
 
 def plan_trajectory(plan, frame_id: str):
     """A ``planning.Plan``'s trajectory as the response's ``format: "ros2"`` gives it."""
-    from service.compose import trajectory_body
+    from service.document import trajectory_body
 
     return trajectory_body(plan.trajectory, "ros2", frame_id)
 

@@ -18,11 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-import planning
 import robots
 from planning.legible import MIN_LEGIBILITY, SLOW_DOWNS
-from planning.validation import validate
 from robots.spec import PLANE_NAMES
+from service import pipeline
 
 # The paper's figures for the real robots (its Sec. "Pearson Correlation Coefficient" and
 # "Maximum velocity"): median Pearson per robot and style, and what it says of the peaks.
@@ -48,6 +47,24 @@ COLUMNS = (
 P(requested style) of the executed movement (``desired_``/``planned_``: of the desired/planned
 one) by the classifier, ``*_style_judge`` by the second judge."""
 LEGIBLE_GOAL = 0.8  # the executed legibility the legible mode is meant to keep (issue 14)
+
+
+class ExperimentContext:
+    """What the experiment runs its requests with (``service.pipeline.Context``): the judges
+    given, every robot, no limits of the service's; its profiles are given, so no sampler."""
+
+    sampler = None
+
+    def __init__(self, classifier=None, judge=None) -> None:
+        from service.resources import unreadable_as_nan
+
+        self.classifier = classifier
+        self.judges = (None if classifier is None else unreadable_as_nan(classifier.predict_proba),
+                       None if judge is None else unreadable_as_nan(judge.predict_proba))
+        self.limits = pipeline.Limits(max_duration=float("inf"), max_answer_bytes=2**62)
+
+    def robot(self, name: str):
+        return robots.get_robot(name)
 
 
 @dataclass(frozen=True)
@@ -97,18 +114,20 @@ def run(out: Path, sampler, classifier=None, repetitions: int = 10, seed: int = 
     named = profiles(sampler, seed)
     todo = cases(named, robot_names, planes, profile_names)
     rows, curves = [], []
-    from service.resources import unreadable_as_nan
-
-    predict = unreadable_as_nan(classifier.predict_proba) if classifier is not None else None
-    second = unreadable_as_nan(judge.predict_proba) if judge is not None else None
+    context = ExperimentContext(classifier, judge)
     for mode in modes:
         for index, case in enumerate(todo):
-            robot = robots.get_robot(case.robot)
-            plan = planning.plan(robot, case.plane, case.profile, mode=mode,
-                                 classifier=predict, style=case.style, judge=second)
-            check = validate(robot, plan.desired, plan.trajectory, repetitions,
-                             seed=seed + 1000 * index, classifier=predict, style=case.style,
-                             perturb=True, judge=second)
+            # The run's own seeds (case i: seed + 1000 i), the named profile with its style,
+            # every repetition on a perturbed robot: the modes meet the same robots.
+            outcome = pipeline.run(context, pipeline.Request(
+                robot=case.robot, goal=pipeline.Goal(plane=case.plane),
+                profile=pipeline.ProfileSource(speed=tuple(case.profile.speed),
+                                               dt=case.profile.dt, style=case.style),
+                timing=pipeline.Timing(mode=mode),
+                simulation=pipeline.Simulation(validate=True, repetitions=repetitions,
+                                               perturb=True),
+                seed=seed + 1000 * index))
+            plan, check = outcome.plan, outcome.validation
             rows.extend(case_rows(mode, case, plan, check, seed + 1000 * index))
             if mode == modes[0]:
                 curves.append((case, plan, check))
@@ -120,7 +139,7 @@ def run(out: Path, sampler, classifier=None, repetitions: int = 10, seed: int = 
 
     first = [r for r in rows if r["mode"] == modes[0]]
     files.update(experiment_figures.draw_all(out, first, curves))
-    if len(modes) > 1 and predict is not None:
+    if len(modes) > 1 and classifier is not None:
         files["legibility"] = experiment_figures.draw_legibility(out, rows, modes)
     files["summary"] = out / "summary.md"
     files["summary"].write_text(summary(rows, clock.perf_counter() - started, repetitions,

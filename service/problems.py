@@ -87,6 +87,11 @@ def problem_response(status: int, detail: str, type_: str = "about:blank", heade
                         media_type=PROBLEM_JSON, headers=headers)
 
 
+def refusal_problem(error) -> dict:
+    """The problem of a ``service.pipeline.RequestRefused``: 422, its kind, its figures."""
+    return problem_body(422, error.detail, f"urn:gesto:problem:{error.kind}", **error.extra)
+
+
 def status_of(error: Exception) -> tuple[int, str]:
     """HTTP status and problem type of a domain error."""
     if isinstance(error, robots.UnknownRobot | robots.UnknownPlane):
@@ -265,6 +270,13 @@ def install(app: FastAPI) -> None:
     async def _problem(_: Request, error: ProblemError):
         return problem_response(error.status, error.detail, error.type, headers=error.headers,
                                 **error.extra)
+
+    from service.pipeline import RequestRefused
+
+    @app.exception_handler(RequestRefused)
+    async def _refused(_: Request, error: RequestRefused):
+        body = refusal_problem(error)
+        return JSONResponse(body, status_code=422, media_type=PROBLEM_JSON)
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(request: Request, error: RequestValidationError):

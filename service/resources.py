@@ -29,6 +29,14 @@ class Resources:
     # User spec files (GESTO_ROBOTS_DIR) left out, each with its reason; the others serve.
     spec_problems: tuple[robots.SpecProblem, ...] = ()
 
+    @property
+    def limits(self):
+        """The service's limits on one request (``service.pipeline.Limits``)."""
+        from service.pipeline import Limits
+
+        return Limits(max_duration=self.settings.max_duration,
+                      max_answer_bytes=self.settings.max_answer_bytes)
+
     def robot(self, name: str) -> robots.Robot:
         """The robot this service plans for called ``name``, in any case (``Baxter``); else
         ``UnknownRobot`` suggesting the closest names."""

@@ -322,6 +322,29 @@ class TrajectoryRequest(Strict):
         "secs/nsecs); ros2: trajectory_msgs/msg/JointTrajectory in ROS 2's (builtin_interfaces "
         "sec/nanosec, no seq); ros: an alias of ros1, answered as ros1")
 
+    def pipeline_request(self):
+        """This body as the transport-free request ``service.pipeline.run`` takes."""
+        from service import pipeline
+
+        profile = self.profile
+        return pipeline.Request(
+            robot=self.robot,
+            goal=pipeline.Goal(plane=self.plane,
+                               target=None if self.target is None else tuple(self.target),
+                               waypoints=None if self.waypoints is None else
+                               tuple(tuple(p) for p in self.waypoints),
+                               length=self.length, orientation=self.orientation),
+            profile=pipeline.ProfileSource(
+                style=self.style, carefulness=self.carefulness,
+                speed=None if profile is None else tuple(profile.speed),
+                dt=None if profile is None else profile.dt),
+            start=self.start,
+            timing=pipeline.Timing(mode=self.mode, control_rate=self.control_rate,
+                                   min_legibility=self.min_legibility),
+            simulation=pipeline.Simulation(validate=self.validate_,
+                                           repetitions=self.repetitions),
+            seed=self.seed, format=self.format)
+
     @model_validator(mode="after")
     def _one_source(self):
         given = [k for k in ("style", "carefulness", "profile") if getattr(self, k) is not None]
@@ -577,11 +600,24 @@ class PathInfo(BaseModel):
     step_joint: str
 
 
+class Binding(BaseModel):
+    """A joint limit the planned trajectory runs at, from ``start`` to ``end`` [s]."""
+
+    joint: str
+    quantity: Literal["velocity", "acceleration", "jerk"]
+    start: float = Field(description="[s]")
+    end: float = Field(description="[s]")
+
+
 class TrajectoryResponse(BaseModel):
     robot: str
     plane: str | None = Field(description="the plane, for a plane goal")
     path: PathInfo
     mode: Mode
+    status: Literal["unchanged", "limited", "time_optimal"] = Field(
+        description="what the retiming did to the desired profile: kept it, changed it to "
+                    "fit the limits (or to start and end at rest), or moved as fast as they "
+                    "allow")
     seed: int
     profile: Profile
     trajectory: ColumnarTrajectory | RosJointTrajectory | Ros2JointTrajectory = Field(
@@ -589,6 +625,10 @@ class TrajectoryResponse(BaseModel):
     speeds: Speeds
     envelope: Envelope
     distortion: Distortion
+    bindings: list[Binding] = Field(description="where the trajectory runs at a joint limit")
+    time_scale: float = Field(description="the factor the profile was slowed by as a whole "
+                                          "(modes scaled and legible, and for jerk; 1 "
+                                          "otherwise)")
     legibility: Legibility
     validation: Validation | None
     warnings: list[str]

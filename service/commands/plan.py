@@ -82,7 +82,12 @@ def register(subparsers) -> None:
                         help="path length [m] (default: the plane's own)")
     parser.add_argument("--profile", type=Path, default=None,
                         help="read the speed profile from a JSON or CSV file instead of sampling")
-    parser.add_argument("--json", action="store_true", help="print JSON instead of a summary")
+    parser.add_argument("--json", action="store_true",
+                        help="print the JSON document POST /v1/trajectories answers instead "
+                             "of a summary")
+    parser.add_argument("--format", default="columnar", choices=("columnar", "ros1", "ros2"),
+                        help="with --json: the trajectory as columns (default) or as a ROS 1 or "
+                             "ROS 2 JointTrajectory")
     parser.add_argument("--plot", type=Path, default=None, metavar="FILE",
                         help="draw desired, planned and envelope speeds (and executed mean "
                              "and spread with --validate) to FILE, in the format its suffix "
@@ -104,42 +109,23 @@ def run_plan(args: argparse.Namespace) -> int:
     check_names(args)  # a misspelt robot or plane is refused before anything heavy loads
     if args.repetitions is not None:
         args.validate = True  # repetitions are of the validation: asking for them asks for it
-    import planning
-
     if args.plot is not None:
         check_figure_path(args.plot)  # a suffix no format has is refused before any planning
     if args.bag is not None:
         from service.bags import check_path
 
         check_path(args.bag)  # a wrong suffix or folder is refused before any planning
-    if args.profile is not None:
-        profile = read_profile(args.profile)
-        source = f"file {args.profile}"
-    else:
-        profile = sample_profile(args.style, args.seed, args.carefulness)
-        if profile is None:
-            return 2
-        c = f", carefulness {args.carefulness:g}" if args.carefulness is not None else ""
-        source = f"generative model, {args.style}{c}, seed {args.seed}"
-    from generative import CarefulnessClassifier
-    from generative.style_judge import StyleJudge
-    from service.resources import unreadable_as_nan
+    from service import pipeline
 
-    classifier = CarefulnessClassifier.load()
-    # A profile from a file has no style of its own: the classifier names it, as the service
-    # does with a profile in a request.
-    style = getattr(profile, "style", None) or classifier.predict(profile.speed, profile.dt)
-    goals = [g for g in (args.plane, args.target, args.waypoints) if g is not None]
-    plane = args.plane if goals else "frontal"
-    waypoints = read_points(args.waypoints) if args.waypoints is not None else None
-    result = planning.plan(args.robot, plane, profile, mode=args.mode,
-                           start=args.start, target=args.target, waypoints=waypoints,
-                           orientation=args.orientation,
-                           control_rate=args.control_rate, length=args.length,
-                           validate=args.validate, repetitions=args.repetitions or 1,
-                           seed=args.seed, classifier=unreadable_as_nan(classifier.predict_proba),
-                           style=style, judge=unreadable_as_nan(StyleJudge.shipped().predict_proba),
-                           min_legibility=args.min_legibility)
+    request, source = pipeline_request(args)
+    context = LocalContext()
+    try:
+        outcome = pipeline.run(context, request)
+    except MissingModel as error:
+        print(f"gesto plan: {error}; pass --profile FILE with a speed series instead",
+              file=sys.stderr)
+        return 2
+    result = outcome.plan
     if args.plot is not None:
         from planning.errors import InvalidArgument
         from planning.figures import plot_speeds
@@ -150,13 +136,14 @@ def run_plan(args: argparse.Namespace) -> int:
             raise InvalidArgument(f"cannot write the figure to {args.plot}: "
                                   f"{error.strerror or error}") from None
     if args.bag is not None:
-        from robots import get_robot
         from service import bags
 
-        bags.write_bag(args.bag, bags.plan_trajectory(result, get_robot(args.robot).base_frame),
+        bags.write_bag(args.bag, bags.plan_trajectory(result, outcome.frame),
                        bags.plan_states(result))
     if args.json:
-        print(json.dumps(_strict(plan_json(result, source)), indent=1, allow_nan=False))
+        from service.document import document
+
+        print(document(outcome).model_dump_json(indent=1))  # the HTTP answer's document
     else:
         print(summary(result, source))
         if args.plot is not None:
@@ -164,6 +151,94 @@ def run_plan(args: argparse.Namespace) -> int:
         if args.bag is not None:
             print(f"bag: {args.bag}")
     return 0
+
+
+def pipeline_request(args: argparse.Namespace):
+    """The command line as ``service.pipeline``'s request, and where its profile comes from
+    (for the summary)."""
+    from service import pipeline
+
+    if args.profile is not None:
+        given = read_profile(args.profile)
+        profile = pipeline.ProfileSource(speed=tuple(float(v) for v in given.speed),
+                                         dt=given.dt)
+        source = f"file {args.profile}"
+    else:
+        carefulness = args.carefulness
+        profile = pipeline.ProfileSource(style=None if carefulness is not None else args.style,
+                                         carefulness=carefulness)
+        c = f", carefulness {carefulness:g}" if carefulness is not None else ""
+        source = f"generative model, {args.style}{c}, seed {args.seed}"
+    goals = [g for g in (args.plane, args.target, args.waypoints) if g is not None]
+    waypoints = read_points(args.waypoints) if args.waypoints is not None else None
+    goal = pipeline.Goal(
+        plane=args.plane if goals else "frontal",
+        target=None if args.target is None else tuple(args.target),
+        waypoints=None if waypoints is None else tuple(tuple(p) for p in waypoints),
+        length=args.length, orientation=args.orientation)
+    request = pipeline.Request(
+        robot=args.robot, goal=goal, profile=profile, start=args.start,
+        timing=pipeline.Timing(mode=args.mode, control_rate=args.control_rate,
+                               min_legibility=args.min_legibility),
+        simulation=pipeline.Simulation(validate=args.validate,
+                                       repetitions=args.repetitions or 1),
+        seed=args.seed, format=args.format)
+    return request, source
+
+
+class MissingModel(Exception):
+    """The generative model has no checkpoint: a profile must come from a file."""
+
+
+class LocalContext:
+    """What ``gesto plan`` runs a request with (``service.pipeline.Context``): the shipped model
+    and judges, loaded when first needed with the service's kernels (so a seed gives the
+    profile the service gives), the robot asked for, and no limits of the service's."""
+
+    limits = None  # set in __init__: the pipeline's Limits, none in effect
+
+    def __init__(self) -> None:
+        from service.pipeline import Limits
+
+        self.limits = Limits(max_duration=float("inf"), max_answer_bytes=2**62)
+        self._sampler = self._classifier = self._judges = None
+
+    @property
+    def sampler(self):
+        if self._sampler is None:
+            from generative import CheckpointNotFound, Sampler
+            from service.resources import single_threaded_kernels
+
+            single_threaded_kernels()
+            try:
+                self._sampler = Sampler.load()
+            except CheckpointNotFound as error:
+                raise MissingModel(f"the generative model has no trained checkpoint yet "
+                                   f"({error})") from None
+        return self._sampler
+
+    @property
+    def classifier(self):
+        if self._classifier is None:
+            from generative import CarefulnessClassifier
+
+            self._classifier = CarefulnessClassifier.load()
+        return self._classifier
+
+    @property
+    def judges(self):
+        if self._judges is None:
+            from generative.style_judge import StyleJudge
+            from service.resources import unreadable_as_nan
+
+            self._judges = (unreadable_as_nan(self.classifier.predict_proba),
+                            unreadable_as_nan(StyleJudge.shipped().predict_proba))
+        return self._judges
+
+    def robot(self, name: str):
+        from robots import get_robot
+
+        return get_robot(name)
 
 
 def check_names(args: argparse.Namespace) -> None:
@@ -257,26 +332,6 @@ def read_points(path: Path) -> list[list[float]]:
                 if line.strip() and not line.lstrip().startswith("#")]
     except ValueError as error:
         raise InvalidArgument(f"waypoints file {path}: {error}") from None
-
-
-def sample_profile(style: str, seed: int, carefulness: float | None):
-    """One profile from the generative model, or None (with a message) when it is missing."""
-    try:
-        from generative import CheckpointNotFound, Sampler
-    except ImportError as error:
-        print(f"gesto plan: the generative model is not available ({error}); pass "
-              f"--profile FILE with a speed series instead", file=sys.stderr)
-        return None
-    from service.resources import single_threaded_kernels
-
-    single_threaded_kernels()  # the service's kernels: the same profile for a seed
-    try:
-        sampler = Sampler.load()
-    except CheckpointNotFound as error:
-        print(f"gesto plan: the generative model has no trained checkpoint yet ({error}); "
-              f"pass --profile FILE with a speed series instead", file=sys.stderr)
-        return None
-    return sampler.sample(style, 1, seed, carefulness)[0]
 
 
 def read_profile(path: Path) -> FileProfile:
@@ -419,92 +474,3 @@ def legibility_line(result) -> str:
     text = ", ".join(f"{name} {p(a)}/{p(b)}" for name, a, b in pairs)
     return (f"  legibility P({readings.style.replace('_', ' ')}) by classifier/style judge: "
             f"{text}")
-
-
-def legibility_json(result) -> dict | None:
-    readings = result.legibility
-    if readings is None:
-        return None
-    search = readings.search
-    executed = None
-    if result.validation is not None:
-        m = result.validation.median
-        executed = {"classifier": m["legibility"], "style_judge": m["legibility_style_judge"]}
-    return {
-        "style": readings.style,
-        "desired": readings.desired.as_dict(),
-        "planned": readings.planned.as_dict(),
-        "executed": executed,
-        "slow_down": result.time_scale if search is not None else 1.0,
-        "min_legibility": search.min_legibility if search is not None else None,
-        "reached": search.reached if search is not None else None,
-    }
-
-
-def _strict(value):
-    """``value`` with every non-finite float as None: strict JSON has no NaN or Infinity."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, dict):
-        return {k: _strict(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_strict(v) for v in value]
-    return value
-
-
-def plan_json(result, source: str) -> dict:
-    """The plan as JSON-able data: profile, trajectory columns, metrics, warnings, timings."""
-    traj = result.trajectory
-    return {
-        "robot": result.robot,
-        "plane": result.plane,
-        "mode": result.mode,
-        "orientation": result.orientation,
-        "tilt": result.tilt,
-        "largest_joint_step": result.largest_joint_step,
-        "step_joint": result.step_joint,
-        "status": result.status.value,
-        "length": result.length,
-        "profile": {
-            "source": source,
-            "dt": result.desired.dt,
-            "time": result.desired.time.tolist(),
-            "speed": result.desired.speed.tolist(),
-            "scale": result.desired.scale,
-            "ramps": list(result.desired.ramps),
-            "resampled_from": result.desired.resampled_from,
-        },
-        "trajectory": {
-            "joint_names": list(traj.joint_names),
-            "control_rate": traj.control_rate,
-            "duration": result.duration,
-            "time": traj.time.tolist(),
-            "positions": traj.positions.tolist(),
-            "velocities": traj.velocities.tolist(),
-            "accelerations": traj.accelerations.tolist(),
-            "hand_positions": traj.hand_positions.tolist(),
-            "hand_speed": traj.hand_speed.tolist(),
-            "envelope_speed": result.envelope_speed.tolist(),
-        },
-        "envelope": {
-            "s": result.envelope.s.tolist(),
-            "sdot_max": result.envelope.sdot_max.tolist(),
-            "time_optimal_duration": result.envelope.duration,
-        },
-        "metrics": result.distortion.as_dict(),
-        "legibility": legibility_json(result),
-        "bindings": [
-            {"joint": b.joint, "quantity": b.quantity, "start": b.start, "end": b.end}
-            for b in result.bindings
-        ],
-        "time_scale": result.time_scale,
-        "validation": None if result.validation is None else {
-            "median": {**result.validation.median, "limits_exceeded": [
-                item.as_dict() for item in result.validation.median["limits_exceeded"]]},
-            "repetitions": [m.as_dict() for m in result.validation.metrics],
-            "time": result.validation.time.tolist(),
-            "executed_speed": result.validation.executed_speeds().tolist(),
-        },
-        "warnings": list(result.warnings),
-        "timings": dict(result.timings),
-    }

@@ -12,11 +12,12 @@ from pydantic import ValidationError
 
 import robots
 from robots import cancellation
-from service import compose
+from service import pipeline
 from service.dependencies import Ready, compute
+from service.document import document
 from service.errors import domain_error_types
 from service.observability import observe_stages
-from service.problems import ProblemError, domain_problem, problem_body
+from service.problems import ProblemError, domain_problem, problem_body, refusal_problem
 from service.schemas import (
     BagStorage,
     BatchItem,
@@ -34,19 +35,16 @@ router = APIRouter(prefix="/v1/trajectories", tags=["trajectories"])
 ERRORS = problem_responses(400, 401, 404, 413, 422, 503, 504)
 
 
-def _frame(resources, name: str) -> str:
-    return resources.robot(name).base_frame
-
-
-def _answer(resources, request: TrajectoryRequest, answer_limit: int | None = None
+def _answer(resources, body: TrajectoryRequest, answer_limit: int | None = None
             ) -> tuple[TrajectoryResponse, int]:
-    """The answer to ``request`` (refused past ``answer_limit`` bytes, ``compose.run``), and
-    its size's estimate."""
-    outcome = compose.run(resources, request, answer_limit)
+    """The document answering ``body`` (refused past ``answer_limit`` bytes:
+    ``pipeline.run``), and its size's estimate."""
+    request = body.pipeline_request()
+    outcome = pipeline.run(resources, request, answer_limit)
     observe_stages(outcome.timings)
-    size = compose.answer_bytes(request, len(outcome.plan.trajectory.joint_names),
-                                outcome.plan.duration)
-    return compose.response_body(outcome, request, _frame(resources, request.robot)), size
+    size = pipeline.answer_bytes(request, len(outcome.plan.trajectory.joint_names),
+                                 outcome.plan.duration)
+    return document(outcome), size
 
 
 def _json(model) -> Response:
@@ -73,8 +71,8 @@ async def plan_trajectories_batch(batch: BatchRequest, resources: Ready,
                                   http: Request) -> BatchResponse:
     """Up to GESTO_MAX_BATCH requests (50 unless set) in one call, answered in order; a
     failing item is reported in its place (as a problem) and does not fail the others."""
-    compose.check_answer_size(_batch_estimate(resources, batch),
-                              resources.settings.max_answer_bytes, "the batch's answer")
+    pipeline.check_answer_size(_batch_estimate(resources, batch),
+                               resources.limits.max_answer_bytes, "the batch's answer")
     return await compute(http, resources, _batch, resources, batch)
 
 
@@ -87,13 +85,15 @@ def _batch_estimate(resources, batch: BatchRequest) -> int:
             joints = resources.robot(item.robot).dof
         except robots.UnknownRobot:
             continue
-        total += compose.answer_bytes(item, joints, compose.longest_duration(resources, item))
+        request = item.pipeline_request()
+        total += pipeline.answer_bytes(request, joints,
+                                       pipeline.longest_duration(resources, request))
     return total
 
 
 def _batch(resources, batch: BatchRequest) -> Response:
     results = []
-    budget = resources.settings.max_answer_bytes  # what the items' answers may still take
+    budget = resources.limits.max_answer_bytes  # what the items' answers may still take
     for index, item in enumerate(batch.items):
         cancellation.check()  # a batch stops between items once its request is given up
         try:
@@ -103,6 +103,9 @@ def _batch(resources, batch: BatchRequest) -> Response:
         except ProblemError as error:
             results.append(BatchItem(index=index, ok=False, problem=Problem(
                 **problem_body(error.status, error.detail, error.type))))
+        except pipeline.RequestRefused as error:
+            results.append(BatchItem(index=index, ok=False,
+                                     problem=Problem(**refusal_problem(error))))
         except domain_error_types() as error:
             results.append(BatchItem(index=index, ok=False,
                                      problem=Problem(**domain_problem(error))))
@@ -137,7 +140,7 @@ def _png_media_type(accept: str) -> str:
 def _plot(resources, request: TrajectoryRequest) -> bytes:
     from planning.figures import plot_speeds
 
-    outcome = compose.run(resources, request)
+    outcome = pipeline.run(resources, request.pipeline_request())
     observe_stages(outcome.timings)
     buffer = io.BytesIO()
     plot_speeds(outcome.plan, buffer)
@@ -200,7 +203,7 @@ async def _bag_response(http: Request, resources, request: TrajectoryRequest,
 def _bag(resources, request: TrajectoryRequest, storage: str) -> bytes:
     from service import bags
 
-    outcome = compose.run(resources, request)
+    outcome = pipeline.run(resources, request.pipeline_request())
     observe_stages(outcome.timings)
-    trajectory = bags.plan_trajectory(outcome.plan, _frame(resources, request.robot))
+    trajectory = bags.plan_trajectory(outcome.plan, outcome.frame)
     return bags.bag_bytes(trajectory, bags.plan_states(outcome.plan), storage)

@@ -56,19 +56,19 @@ def test_json_output_from_a_csv_profile(tmp_path, capsys):
     path = _csv_file(tmp_path, minimum_jerk(3.0))
     assert main(["plan", "--profile", str(path), "--robot", "icub", "--plane", "oblique",
                  "--mode", "scaled", "--control-rate", "50", "--json"]) == 0
-    data = json.loads(capsys.readouterr().out)
+    data = json.loads(capsys.readouterr().out)  # the HTTP answer's document
     assert (data["robot"], data["plane"], data["mode"]) == ("icub", "oblique", "scaled")
     trajectory = data["trajectory"]
     ticks = len(trajectory["time"])
-    assert trajectory["control_rate"] == 50.0
-    assert np.allclose(np.diff(trajectory["time"]), 0.02)
+    assert trajectory["format"] == "columnar"
+    assert np.allclose(np.diff(trajectory["time"]), 0.02)  # 50 Hz
     assert np.array(trajectory["positions"]).shape == (ticks, len(trajectory["joint_names"]))
-    for column in ("velocities", "accelerations", "hand_positions"):
+    for column in ("velocities", "accelerations"):
         assert len(trajectory[column]) == ticks
-    assert len(trajectory["hand_speed"]) == len(trajectory["envelope_speed"]) == ticks
+    assert len(data["path"]["hand"]) == ticks
     assert data["profile"]["dt"] == pytest.approx(3.0 / 66)
-    assert set(data["metrics"]) >= {"pearson", "peak_speed_ratio", "duration_ratio",
-                                    "peak_velocity_fraction", "peak_acceleration_fraction"}
+    assert {"pearson", "peak_speed_ratio", "duration_ratio", "joints"} <= set(data["distortion"])
+    assert data["status"] in ("unchanged", "limited") and data["time_scale"] >= 1.0
     assert isinstance(data["warnings"], list) and "ik" in data["timings"]
 
 
@@ -192,14 +192,12 @@ def test_sampled_from_the_generative_model(sampler, capsys, style):
     assert main(["plan", "--style", style, "--seed", "3", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     expected = sampler.sample(style, 1, 3)[0]
+    # The document holds the profile as drawn (the planned one is brought to rest and scaled
+    # to the path, which the warnings say).
     assert data["profile"]["dt"] == pytest.approx(expected.dt)
-    # The sampled profile, brought to rest by one ramp sample at each end, scaled to the path.
-    speed = np.asarray(data["profile"]["speed"])
-    assert speed[0] == speed[-1] == 0.0
-    assert speed.size == expected.speed.size + 2
-    np.testing.assert_allclose(speed[1:-1] / data["profile"]["scale"], expected.speed, rtol=1e-12)
-    assert data["profile"]["ramps"][0] > 0 and data["profile"]["ramps"][1] > 0
-    assert data["profile"]["source"] == f"generative model, {style}, seed 3"
+    assert data["profile"]["style"] == style
+    np.testing.assert_allclose(data["profile"]["speed"], expected.speed, atol=5e-7)
+    assert any("brought to rest by linear ramps" in note for note in data["warnings"])
 
 
 def test_without_the_generative_model_it_says_to_pass_a_profile(capsys, monkeypatch, tmp_path):
@@ -246,8 +244,8 @@ def test_a_target_and_waypoints_from_a_given_start(tmp_path, capsys):
     assert main(["plan", "--robot", "icub", "--profile", str(profile), "--start", start,
                  "--target", target, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
-    np.testing.assert_allclose(data["trajectory"]["positions"][0], q0, atol=1e-12)
-    assert data["orientation"] == "hold" and data["tilt"] < 1.0
+    np.testing.assert_allclose(data["trajectory"]["positions"][0], q0, atol=1e-9)
+    assert data["path"]["orientation"] == "hold" and data["path"]["tilt"] < 1.0
     points = tmp_path / "w.csv"
     points.write_text("# x, y, z\n" + "\n".join(",".join(f"{v:.6f}" for v in hand + d)
                                               for d in ([0.04, 0.05, 0.0], [0.02, 0.1, 0.05])))

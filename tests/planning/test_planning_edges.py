@@ -254,7 +254,7 @@ def test_gesto_plan_json_is_strict_json_for_a_constant_profile(tmp_path, capsys)
         raise AssertionError(f"{constant} in the JSON output")
 
     data = json.loads(capsys.readouterr().out, parse_constant=refuse)
-    assert data["profile"]["ramps"] == [pytest.approx(1.0), pytest.approx(1.0)]
+    assert any("linear ramps of 1000 ms and 1000 ms" in note for note in data["warnings"])
 
 
 @pytest.mark.parametrize("robot", ROBOTS)

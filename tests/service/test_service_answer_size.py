@@ -8,12 +8,16 @@ import time
 import pytest
 from fastapi.testclient import TestClient
 
-from service import compose
+from service import pipeline
 from service.app import create_app
 from service.schemas import TrajectoryRequest
 from service.settings import Settings
 
 PROFILE = {"dt": 1.0, "speed": [0] + [0.1] * 9 + [0]}  # 10 s
+
+
+def _pipeline(body: dict):
+    return TrajectoryRequest.model_validate(body).pipeline_request()
 
 
 @pytest.mark.parametrize("robot", ["baxter", "icub", "ur5e"])
@@ -27,8 +31,7 @@ def test_the_estimate_covers_the_answer_and_is_close(client, robot, fmt, validat
     body = answer.json()
     joints = len(body["trajectory"]["joint_names"])
     duration = body["distortion"]["duration_ratio"] * body["profile"]["duration"]
-    estimate = compose.answer_bytes(TrajectoryRequest.model_validate(request), joints,
-                                    float(duration))
+    estimate = pipeline.answer_bytes(_pipeline(request), joints, float(duration))
     assert len(answer.content) <= estimate <= 1.6 * len(answer.content), (
         len(answer.content), estimate)
 
@@ -63,8 +66,8 @@ def test_a_lower_limit_refuses_a_single_answer_and_a_batch_item_in_its_place(cli
     fast = {**big, "mode": "scaled", "profile": {"dt": 0.05, "speed": [0, 2, 3, 2, 0]}}
     planned = client.post("/v1/trajectories", json=fast).json()
     duration = planned["distortion"]["duration_ratio"] * planned["profile"]["duration"]
-    one = compose.answer_bytes(TrajectoryRequest.model_validate(fast), 6, duration)
-    before = compose.answer_bytes(TrajectoryRequest.model_validate(fast), 6, 0.2)
+    one = pipeline.answer_bytes(_pipeline(fast), 6, duration)
+    before = pipeline.answer_bytes(_pipeline(fast), 6, 0.2)
     assert one > 3 * before
     settings = Settings(model_path=model_path, max_answer_bytes=int(1.5 * one))
     with TestClient(create_app(settings, wait=True)) as limited:

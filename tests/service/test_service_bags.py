@@ -13,7 +13,7 @@ import pytest
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from service import bags, compose
+from service import bags, document, pipeline
 from service.cli import main
 from service.schemas import TrajectoryRequest
 
@@ -59,7 +59,7 @@ def check_states(samples, execution, joint_names):
     assert len(samples) == len(execution.time)
     for (stamp, state), t, q, tau in zip(samples, execution.time, execution.joint_positions,
                                          execution.joint_torques, strict=True):
-        sec, nanosec = compose.seconds_nanoseconds(t)
+        sec, nanosec = document.seconds_nanoseconds(t)
         assert (state.header.stamp.sec, state.header.stamp.nanosec) == (sec, nanosec)
         assert stamp == sec * 10**9 + nanosec
         assert state.header.frame_id == ""
@@ -77,7 +77,7 @@ def ros2_json(client, request: dict) -> dict:
 
 def execution_of(client, request: dict):
     resources = client.app.state.loader.resources
-    outcome = compose.run(resources, TrajectoryRequest.model_validate(request))
+    outcome = pipeline.run(resources, TrajectoryRequest.model_validate(request).pipeline_request())
     return outcome.validation.executions[0]
 
 
@@ -187,16 +187,16 @@ def test_cli_writes_an_mcap_bag(tmp_path):
     assert stamp == 0 and trajectory.header.frame_id == "base"
     assert trajectory.joint_names == columns["joint_names"]
     positions = np.array([p.positions for p in trajectory.points])
-    assert positions.tolist() == np.round(columns["positions"], compose.POSITION_DIGITS).tolist()
+    assert positions.tolist() == np.round(columns["positions"], document.POSITION_DIGITS).tolist()
     velocities = np.array([p.velocities for p in trajectory.points])
-    assert velocities.tolist() == np.round(columns["velocities"], compose.DIGITS).tolist()
+    assert velocities.tolist() == np.round(columns["velocities"], document.DIGITS).tolist()
     accelerations = np.array([p.accelerations for p in trajectory.points])
-    assert accelerations.tolist() == np.round(columns["accelerations"], compose.DIGITS).tolist()
-    assert [compose.seconds_nanoseconds(t) for t in columns["time"]] == [
+    assert accelerations.tolist() == np.round(columns["accelerations"], document.DIGITS).tolist()
+    assert [document.seconds_nanoseconds(t) for t in columns["time"]] == [
         (p.time_from_start.sec, p.time_from_start.nanosec) for p in trajectory.points]
     states = bag["messages"][bags.JOINT_STATES_TOPIC]
     assert [stamp for stamp, _ in states] == [
-        s * 10**9 + n for s, n in map(compose.seconds_nanoseconds, plan["validation"]["time"])]
+        s * 10**9 + n for s, n in map(document.seconds_nanoseconds, plan["speeds"]["time"])]
     assert all(state.name == columns["joint_names"] for _, state in states)
     # The simulated arm starts at rest where the plan starts.
     assert np.allclose(states[0][1].position, columns["positions"][0], atol=1e-3)

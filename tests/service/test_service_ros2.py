@@ -7,7 +7,7 @@ import pytest
 from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.base import Nodetype
 
-from service.compose import seconds_nanoseconds
+from service.document import seconds_nanoseconds
 
 REQUEST = {"robot": "icub", "plane": "oblique", "style": "careful", "seed": 3,
            "validate": False}
