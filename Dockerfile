@@ -11,12 +11,13 @@ COPY requirements-serve.lock ./
 RUN pip install --require-hashes --no-deps -r requirements-serve.lock \
         --extra-index-url https://download.pytorch.org/whl/cpu
 COPY pyproject.toml README.md ./
+COPY gesto ./gesto
 COPY robots ./robots
 COPY planning ./planning
 COPY generative ./generative
 COPY service ./service
 RUN pip install --no-deps --no-build-isolation . && pip check \
-    && python -c "import robots, generative, planning, service.app"
+    && python -c "import gesto.service.app"
 
 USER gesto
 ENV GESTO_HOST=0.0.0.0 GESTO_PORT=8000 GESTO_WORKERS=2

@@ -65,11 +65,11 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 
 bench: $(STAMP) system-deps
-	$(PY) bench/robots_bench.py
-	$(PY) bench/planning_bench.py
-	$(PY) bench/generative_bench.py
-	$(PY) bench/service_bench.py
-	$(PY) bench/scale_bench.py
+	$(PY) -m bench.robots_bench
+	$(PY) -m bench.planning_bench
+	$(PY) -m bench.generative_bench
+	$(PY) -m bench.service_bench
+	$(PY) -m bench.scale_bench
 
 docs: $(STAMP)
 	$(VENV)/bin/mkdocs serve -a localhost:8001

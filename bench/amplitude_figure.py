@@ -1,6 +1,6 @@
 """The flow model's peak speed against duration, with and without its peak calibration.
 
-    .venv/bin/python bench/amplitude_figure.py [--out results/generative/amplitude.png]
+    .venv/bin/python -m bench.amplitude_figure [--out results/generative/amplitude.png]
 
 Real: the shipped checkpoint's training movements (what the calibration is fitted on);
 draws: 4000 per style of the shipped sampler with the calibration off and on (seed 1).
@@ -13,12 +13,12 @@ import argparse
 import copy
 from pathlib import Path
 
-from generative import figures
-from generative.amplitude import durations_and_peaks
-from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint
-from generative.dataset import load_dataset
-from generative.profile import STYLES
-from generative.sample import Sampler
+from gesto.generative import figures
+from gesto.generative.amplitude import durations_and_peaks
+from gesto.generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint
+from gesto.generative.dataset import load_dataset
+from gesto.generative.profile import STYLES
+from gesto.generative.sample import Sampler
 
 
 def main() -> None:

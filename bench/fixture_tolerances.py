@@ -17,7 +17,7 @@ values, per field, over every case:
 Beside each, the tolerance the test uses. A tolerance is sound when it is far above the
 ``other cpu`` and ``round-off`` columns and below every change of behaviour.
 
-    .venv/bin/python bench/fixture_tolerances.py [--out results/fixture_tolerances.txt]
+    .venv/bin/python -m bench.fixture_tolerances [--out results/fixture_tolerances.txt]
 """
 
 from __future__ import annotations
@@ -33,23 +33,19 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-for folder in (ROOT / "tests" / "generative", ROOT / "tests" / "planning", ROOT / "tests", ROOT):
-    sys.path.insert(0, str(folder))
+from tests.stored_outputs import OTHER_CPU
 
-from stored_outputs import OTHER_CPU  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def plans() -> dict[str, np.ndarray]:
-    import hot_path_cases as cases
-
+    import tests.planning.hot_path_cases as cases
     return {f"{cases.key(c)}/{field}": value for c in cases.CASES
             for field, value in cases.run(c).items()}
 
 
 def draws(sampler=None) -> dict[str, np.ndarray]:
-    import sample_cases as cases
-
+    import tests.generative.sample_cases as cases
     out = {}
     for case in cases.CASES:
         out[f"{cases.key(case)}/speed"], out[f"{cases.key(case)}/lengths"] = \
@@ -58,9 +54,9 @@ def draws(sampler=None) -> dict[str, np.ndarray]:
 
 
 def calibration() -> dict[str, np.ndarray]:
-    from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint
-    from generative.dataset import load_dataset
-    from generative.flow_train import recalibrate
+    from gesto.generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint
+    from gesto.generative.dataset import load_dataset
+    from gesto.generative.flow_train import recalibrate
 
     refit = recalibrate(load_checkpoint(SHIPPED_CHECKPOINTS["flow"]), load_dataset())
     return {f"{part}[{style}].{key}": np.array(value)
@@ -69,7 +65,7 @@ def calibration() -> dict[str, np.ndarray]:
 
 
 def stored_calibration() -> dict[str, np.ndarray]:
-    from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint
+    from gesto.generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint
 
     amplitude = load_checkpoint(SHIPPED_CHECKPOINTS["flow"])["amplitude"]
     return {f"{part}[{style}].{key}": np.array(value)
@@ -121,7 +117,8 @@ def in_subprocess(family: str) -> dict[str, np.ndarray]:
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "out.npz"
         env = {**os.environ, **OTHER_CPU}
-        subprocess.run([sys.executable, __file__, "--child", family, str(out)], env=env,
+        subprocess.run([sys.executable, "-m", "bench.fixture_tolerances", "--child", family,
+                        str(out)], env=env, cwd=ROOT,
                        check=True)
         with np.load(out) as loaded:
             return {name: loaded[name] for name in loaded.files}
@@ -129,8 +126,7 @@ def in_subprocess(family: str) -> dict[str, np.ndarray]:
 
 @contextlib.contextmanager
 def start_moved(offset: float):
-    import robots.simulation as simulation
-
+    import gesto.robots.simulation as simulation
     draw = simulation.Perturbation.draw.__func__
 
     def moved(cls, robot, seed):
@@ -146,7 +142,7 @@ def start_moved(offset: float):
 
 @contextlib.contextmanager
 def other_calibration_seed():
-    from generative import amplitude
+    from gesto.generative import amplitude
 
     defaults = amplitude.fit_calibration.__defaults__
     amplitude.fit_calibration.__defaults__ = (amplitude.CALIBRATION_DRAWS,
@@ -171,9 +167,9 @@ def main() -> None:
         np.savez(out, **FAMILIES[family]())
         return
 
-    import hot_path_cases
-    import sample_cases
-    from stored_outputs import version_changes
+    import tests.generative.sample_cases as sample_cases
+    import tests.planning.hot_path_cases as hot_path_cases
+    from tests.stored_outputs import version_changes
 
     lines = [__doc__.split("\n\n")[0], ""]
 
@@ -216,8 +212,7 @@ def main() -> None:
     report("draws", columns, path_split,
            {"speed": sample_cases.SPEED_TOLERANCE, "lengths": 0})
 
-    sys.path.insert(0, str(ROOT / "tests" / "generative"))
-    from test_generative_amplitude import REFIT_TOLERANCE
+    from tests.generative.test_generative_amplitude import REFIT_TOLERANCE
 
     stored = stored_calibration()
     law_split = lambda name: ("refit", name.split("[")[0])  # noqa: E731

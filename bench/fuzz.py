@@ -1,6 +1,6 @@
 """A longer schemathesis run than the suite's: every check, every phase, more examples.
 
-    .venv/bin/python bench/fuzz.py [--max-examples 200] [--seed 0]
+    .venv/bin/python -m bench.fuzz [--max-examples 200] [--seed 0]
 
 Starts a real `gesto serve` (with an API key, so authentication is fuzzed too) on a free port
 and runs the schemathesis CLI against its spec; exits with schemathesis's status.
@@ -15,15 +15,16 @@ import sys
 import tempfile
 from pathlib import Path
 
-from generative.checkpoint import DEFAULT_CHECKPOINT
-from service.localserver import serve
+from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
+from gesto.service.localserver import serve
 
 KEY = "fuzz-bench-key"
 # The suite's one exception (a 422 accepted where the arm's geometry decides, and only then):
 # see the two files.
 FOLDER = Path(__file__).resolve().parents[1] / "tests" / "service"
 CONFIG = FOLDER / "schemathesis.toml"
-HOOKS = {"SCHEMATHESIS_HOOKS": "schemathesis_hooks", "PYTHONPATH": str(FOLDER)}
+HOOKS = {"SCHEMATHESIS_HOOKS": "tests.service.schemathesis_hooks",
+         "PYTHONPATH": str(FOLDER.parents[1])}
 
 
 def main() -> int:

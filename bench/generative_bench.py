@@ -1,8 +1,8 @@
 """Timings of the generative package: sampling, the carefulness classifier, training.
 
-    .venv/bin/python bench/generative_bench.py            # sampling and classifier
-    .venv/bin/python bench/generative_bench.py --train    # also retrain the shipped model
-    .venv/bin/python bench/generative_bench.py --checkpoint generative/checkpoints/cgan.pt
+    .venv/bin/python -m bench.generative_bench            # sampling and classifier
+    .venv/bin/python -m bench.generative_bench --train    # also retrain the shipped model
+    .venv/bin/python -m bench.generative_bench --checkpoint generative/checkpoints/cgan.pt
 
 Targets (from the project's issues): 1000 profiles in under 0.5 s on the CPU; a classifier
 call well under 5 ms; training the shipped model under 15 minutes on this machine.
@@ -22,9 +22,8 @@ from pathlib import Path
 
 import numpy as np
 import torch
-
-from generative import CarefulnessClassifier, Sampler
-from generative.checkpoint import DEFAULT_CHECKPOINT
+from gesto.generative import CarefulnessClassifier, Sampler
+from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
 
 
 def timed(function, repeats: int) -> list[float]:
@@ -87,8 +86,8 @@ def main() -> int:
         f"with {shipped['train_config']['threads']} thread(s)"
     )
     if args.train:
-        from generative.dataset import load_dataset
-        from generative.recipes import train_family
+        from gesto.generative.dataset import load_dataset
+        from gesto.generative.recipes import train_family
 
         settings = {
             k: tuple(v) if isinstance(v, list) else v

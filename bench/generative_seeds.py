@@ -1,8 +1,8 @@
 """Is the training recipe robust? Train it with several seeds and evaluate every run.
 
-    .venv/bin/python bench/generative_seeds.py                       # flow, seeds 0-4, test split
-    .venv/bin/python bench/generative_seeds.py --split validation    # for choosing a recipe
-    .venv/bin/python bench/generative_seeds.py --model cgan --seeds 0 1
+    .venv/bin/python -m bench.generative_seeds                       # flow, seeds 0-4, test split
+    .venv/bin/python -m bench.generative_seeds --split validation    # for choosing a recipe
+    .venv/bin/python -m bench.generative_seeds --model cgan --seeds 0 1
 
 Each seed is trained with the family's default recipe (``generative.recipes``), the shipped
 checkpoint standing in for its own seed when its settings are the defaults, and sampled
@@ -26,12 +26,12 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
-from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint, save_checkpoint
-from generative.dataset import load_dataset
-from generative.evaluate import evaluate, markdown_table, split_ids_from_info
-from generative.flow_train import recalibrate
-from generative.recipes import SAMPLING_SETTINGS, configs, train_family, with_default_sampling
-from generative.sample import Sampler
+from gesto.generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint, save_checkpoint
+from gesto.generative.dataset import load_dataset
+from gesto.generative.evaluate import evaluate, markdown_table, split_ids_from_info
+from gesto.generative.flow_train import recalibrate
+from gesto.generative.recipes import SAMPLING_SETTINGS, configs, train_family, with_default_sampling
+from gesto.generative.sample import Sampler
 
 
 def _is_default_recipe(checkpoint: dict, family: str) -> bool:

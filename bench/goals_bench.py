@@ -2,7 +2,7 @@
 straight path to a target from random starts, as a ratio to the same two stages on the
 planes' lines, measured in one run.
 
-    .venv/bin/python bench/goals_bench.py [--starts 20] [--repeat 3]
+    .venv/bin/python -m bench.goals_bench [--starts 20] [--repeat 3]
 
 Starts are drawn within the joint limits (10% margins), each with a random direction; a start
 whose 0.5 m path is unreachable is counted and skipped (the planner answers it with the
@@ -24,13 +24,13 @@ import time
 from types import SimpleNamespace
 
 import numpy as np
+from gesto.planning import cartesian_path, joint_path, retime
+from gesto.planning.cartesian import line_to
+from gesto.planning.errors import PlanningError
+from gesto.planning.profile import rescale
+from gesto.robots.spec import PLANE_NAMES
 
-import robots
-from planning import cartesian_path, joint_path, retime
-from planning.cartesian import line_to
-from planning.errors import PlanningError
-from planning.profile import rescale
-from robots.spec import PLANE_NAMES
+from gesto import robots
 
 BELL = SimpleNamespace(dt=0.02, speed=np.sin(np.linspace(0.0, np.pi, 76)) ** 2)
 
@@ -55,8 +55,8 @@ def main() -> None:
     if args.bell:
         profiles = [BELL]
     else:
-        from generative import Sampler
-        from service import experiment
+        from gesto.generative import Sampler
+        from gesto.service import experiment
 
         profiles = list(experiment.profiles(Sampler.load(), 0).values())
     print("| robot | plane lines [ms] | 0.5 m target paths [ms] | ratio | lines [ms/m] | "

@@ -11,8 +11,8 @@ placement at each node, twice): what each stage cannot go below without changing
 computes. ``--edges`` likewise times toppra's own parametrization on each retiming's grid,
 and the last line the shipped network's forward passes inside one profile.
 
-    .venv/bin/python bench/hot_path_bench.py [--repeat 5] [--robots baxter icub]
-    .venv/bin/python bench/hot_path_bench.py --edges --robots baxter icub
+    .venv/bin/python -m bench.hot_path_bench [--repeat 5] [--robots baxter icub]
+    .venv/bin/python -m bench.hot_path_bench --edges --robots baxter icub
 """
 
 from __future__ import annotations
@@ -20,13 +20,9 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
 def best(fn, repeat: int) -> float:
@@ -45,8 +41,8 @@ def unit(joints, repeat: int) -> float:
 
 
 def case_times(robot, plane: str, style: str, sampler, classify, repeat: int) -> dict:
-    from planning import cartesian_path, joint_path, plan, rescale, retime
-    from planning.validation import validate
+    from gesto.planning import cartesian_path, joint_path, plan, rescale, retime
+    from gesto.planning.validation import validate
 
     profile = sampler.sample(style, 1, 0)[0]
     path = cartesian_path(robot, plane)
@@ -100,9 +96,8 @@ def network_passes(sampler, style: str, repeat: int) -> float:
     """Seconds of the flow model's forward passes inside one profile: its ODE's
     evaluations (two per midpoint step) on one series, nothing around them."""
     import torch
-
-    from generative.checkpoint import field_from_checkpoint, load_checkpoint
-    from generative.flow_model import guided
+    from gesto.generative.checkpoint import field_from_checkpoint, load_checkpoint
+    from gesto.generative.flow_model import guided
 
     path = sampler.checkpoint_path
     field = field_from_checkpoint(load_checkpoint(path), path)
@@ -135,13 +130,12 @@ def edge_table(names, repeat: int) -> None:
     """``closest`` with sampling at 100 Hz, as a ratio to U, on each profile of issue 12's
     edge table (``tests/planning/test_planning_edges.py``) over the robots' three planes:
     the median and the largest over the paths, and the profile's planned samples."""
-    import robots
-    from planning import cartesian_path, joint_path, rescale, retime
-    from planning.retiming.grid import build_grid
-    from service.resources import single_threaded_kernels
+    from gesto.planning import cartesian_path, joint_path, rescale, retime
+    from gesto.planning.retiming.grid import build_grid
+    from gesto.service.resources import single_threaded_kernels
 
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "planning"))
-    from test_planning_edges import EDGES
+    from gesto import robots
+    from tests.planning.test_planning_edges import EDGES
 
     single_threaded_kernels()
     paths = []
@@ -187,9 +181,10 @@ def main() -> None:
         edge_table(args.robots, args.repeat)
         return
 
-    import robots
-    from generative import CarefulnessClassifier, Sampler
-    from service.resources import single_threaded_kernels
+    from gesto.generative import CarefulnessClassifier, Sampler
+    from gesto.service.resources import single_threaded_kernels
+
+    from gesto import robots
 
     single_threaded_kernels()
     sampler = Sampler.load(None)

@@ -8,7 +8,7 @@ measured in the same run.
 Neither library is a dependency of gesto: install them beside it to run this, e.g.
 
     .venv/bin/pip install --target /tmp/iklibs mink pin-pink qpsolvers daqp --no-deps
-    PYTHONPATH=/tmp/iklibs .venv/bin/python bench/ik_libraries.py [--robots baxter icub]
+    PYTHONPATH=/tmp/iklibs .venv/bin/python -m bench.ik_libraries [--robots baxter icub]
 
 Both libraries take one differential step per QP (``solve_ik`` returns a velocity, here
 integrated over dt = 1 s, so the step is that velocity), as gesto's solver takes one damped
@@ -19,13 +19,8 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
-from pathlib import Path
 
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 POSITION, ORIENTATION = 1e-5, 1e-4  # [m], [rad]: what gesto's IK solves each node to
 MAX_ITERATIONS = 100
@@ -45,7 +40,7 @@ def march(nodes_targets, rotation, first_q, solve_node) -> tuple[np.ndarray, lis
 
 
 def errors(robot, q, target, rotation) -> tuple[float, float]:
-    from planning.ik import pose_error
+    from gesto.planning.ik import pose_error
 
     pose = np.eye(4)
     pose[:3, :3], pose[:3, 3] = rotation, target
@@ -112,9 +107,9 @@ def mink_solver(robot, rest):
 
 def path_row(robot, plane: str, repeat: int) -> tuple[float, dict, list[str], int]:
     """U, each solver's best time on this path, a note per library and the node count."""
-    from hot_path_bench import U_REPEAT, best, unit
+    from gesto.planning import cartesian_path, joint_path
 
-    from planning import cartesian_path, joint_path
+    from bench.hot_path_bench import U_REPEAT, best, unit
 
     rest = np.asarray(robot.start_configuration, float)
     path = cartesian_path(robot, plane)
@@ -145,8 +140,9 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
 
-    import robots
-    from service.resources import single_threaded_kernels
+    from gesto.service.resources import single_threaded_kernels
+
+    from gesto import robots
 
     single_threaded_kernels()
     print(f"{'path':<18} {'U [ms]':>7} {'gesto':>8} {'pink':>8} {'mink':>8}   iterations a "

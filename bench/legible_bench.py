@@ -2,7 +2,7 @@
 experiment's cases (both robots, three planes, ProfileC1..3 and ProfileNC1..3 of seed 0), with
 the shipped judges, and the slow-down each case took.
 
-    .venv/bin/python bench/legible_bench.py [--repeat 3]
+    .venv/bin/python -m bench.legible_bench [--repeat 3]
 
 Each case is planned ``repeat`` times per mode, the median kept; the table gives the median and
 the largest over the cases, and the ratio legible / closest measured in the same run.
@@ -14,13 +14,13 @@ import argparse
 import statistics
 import time
 
-import planning
-import robots
-from generative import CarefulnessClassifier, Sampler
-from generative.style_judge import StyleJudge
-from robots.spec import PLANE_NAMES
-from service import experiment
-from service.resources import unreadable_as_nan
+from gesto.generative import CarefulnessClassifier, Sampler
+from gesto.generative.style_judge import StyleJudge
+from gesto.robots.spec import PLANE_NAMES
+from gesto.service import experiment
+from gesto.service.resources import unreadable_as_nan
+
+from gesto import planning, robots
 
 
 def main() -> None:

@@ -5,7 +5,7 @@ fail, those the tightening alone did not bring within the limits (``Retiming.str
 and the worst velocity and acceleration use at the trajectory's ticks, as the response
 reports them (and the jerk's, on the controller's own ticks, where the robot has limits).
 
-    .venv/bin/python bench/limits_bench.py [--starts 30] [--seed 0]
+    .venv/bin/python -m bench.limits_bench [--starts 30] [--seed 0]
 """
 
 from __future__ import annotations
@@ -13,12 +13,12 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from gesto.planning import joint_path, retime
+from gesto.planning.cartesian import line_to
+from gesto.planning.errors import PlanningError
+from gesto.planning.profile import rescale
 
-import robots
-from planning import joint_path, retime
-from planning.cartesian import line_to
-from planning.errors import PlanningError
-from planning.profile import rescale
+from gesto import robots
 
 MODES = ("closest", "time_optimal", "scaled")
 
@@ -28,8 +28,8 @@ def main() -> None:
     parser.add_argument("--starts", type=int, default=30)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    from generative import Sampler
-    from service import experiment
+    from gesto.generative import Sampler
+    from gesto.service import experiment
 
     profiles = experiment.profiles(Sampler.load(), 0)
     print("| robot | retimings | failed | stretched | worst velocity use | worst acceleration "

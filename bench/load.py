@@ -1,6 +1,6 @@
 """Load a running gesto service: C concurrent clients for S seconds.
 
-    .venv/bin/python bench/load.py --url http://127.0.0.1:8000 --concurrency 16 --duration 60
+    .venv/bin/python -m bench.load --url http://127.0.0.1:8000 --concurrency 16 --duration 60
 
 Reports requests per second, p50/p95/p99 latency and errors (any non-200 or transport
 failure), over the whole run after ``--warmup`` seconds. With ``--pid`` it samples the CPU
@@ -14,7 +14,7 @@ load, reported per ``--window`` seconds (default 60) as well: requests per secon
 latency and resident memory in each window, and the drift, last window over first, of the p50
 latency and of the memory.
 
-    .venv/bin/python bench/load.py --url http://127.0.0.1:8000 --concurrency 4 --soak --pid PID
+    .venv/bin/python -m bench.load --url http://127.0.0.1:8000 --concurrency 4 --soak --pid PID
 """
 
 from __future__ import annotations
@@ -30,7 +30,8 @@ import time
 from pathlib import Path
 
 import httpx
-from wire import AsyncWireClient
+
+from bench.wire import AsyncWireClient
 
 DEFAULT_BODY = {"robot": "baxter", "plane": "frontal", "style": "careful", "validate": True,
                 "repetitions": 1}

@@ -5,7 +5,7 @@ For each robot, its three planes x both styles (the shipped model's profiles, se
 coarser ones that divide the controller's period; every prediction is compared with the
 finest step's, and the roll-out's time is given per execution.
 
-    .venv/bin/python bench/physics_convergence.py [--robots baxter icub panda ur5e]
+    .venv/bin/python -m bench.physics_convergence [--robots baxter icub panda ur5e]
 
 Read: the largest difference from the finest step over the six cases, per metric and time
 step. A step whose differences are as small as the spec's own is as good a prediction.
@@ -16,12 +16,8 @@ from __future__ import annotations
 import argparse
 import copy
 import statistics
-import sys
-from pathlib import Path
 
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 METRICS = ("pearson", "peak_ratio", "delay", "speed_rmse", "path_deviation", "legibility")
 FACTORS = (0.25, 0.5, 1.0, 2.0, 2.5, 5.0)  # times the spec's step
@@ -32,12 +28,13 @@ def main() -> None:
     parser.add_argument("--robots", nargs="+", default=["baxter", "icub", "panda", "ur5e"])
     args = parser.parse_args()
 
-    import robots
-    from generative import CarefulnessClassifier, Sampler
-    from planning import cartesian_path, joint_path, rescale, retime
-    from planning.validation import validate
-    from robots.controllers import controller_references
-    from service.resources import single_threaded_kernels
+    from gesto.generative import CarefulnessClassifier, Sampler
+    from gesto.planning import cartesian_path, joint_path, rescale, retime
+    from gesto.planning.validation import validate
+    from gesto.robots.controllers import controller_references
+    from gesto.service.resources import single_threaded_kernels
+
+    from gesto import robots
 
     single_threaded_kernels()
     sampler = Sampler.load(None)

@@ -4,28 +4,25 @@ lines, a careful and a not-careful synthetic profile) and the largest difference
 simulated joint and hand positions. The shipped models
 run without it (``robots.mujoco_model``); this is the measurement behind that choice.
 
-    .venv/bin/python bench/physics_islands.py [--repeat 15]
+    .venv/bin/python -m bench.physics_islands [--repeat 15]
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests" / "planning"))
 
 
 def set_flags(model, flags: int) -> None:
     """The nominal model's disable flags, and this thread's simulation workspace's copies of
     it (``robots.simulation`` runs on those) made again from it."""
-    from robots import simulation
+    from gesto.robots import simulation
 
     model.opt.disableflags = flags
     workspace = simulation._workspace(model)
@@ -35,12 +32,12 @@ def set_flags(model, flags: int) -> None:
 
 def main() -> None:
     import mujoco
-    from planning_cases import lognormal, minimum_jerk
+    from gesto.planning import plan
+    from gesto.robots import simulation
+    from gesto.service.resources import single_threaded_kernels
 
-    import robots
-    from planning import plan
-    from robots import simulation
-    from service.resources import single_threaded_kernels
+    from gesto import robots
+    from tests.planning.planning_cases import lognormal, minimum_jerk
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=15)

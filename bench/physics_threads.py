@@ -10,22 +10,19 @@ concurrent clients of 5-repetition validated requests for ``--duration`` seconds
 ``GESTO_PHYSICS_THREADS`` 1 (the service's default) and 2, in interleaved rounds: what the
 roll-out threads do to a loaded server's throughput.
 
-    .venv/bin/python bench/physics_threads.py [--repeat 9] [--load [--rounds 2 --duration 20]]
+    .venv/bin/python -m bench.physics_threads [--repeat 9] [--load [--rounds 2 --duration 20]]
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests" / "planning"))
 
 
 def equal(first, second) -> bool:
@@ -42,11 +39,10 @@ LOAD_BODY = {"robot": "baxter", "plane": "frontal", "style": "careful", "validat
 def under_load(rounds: int, duration: float) -> None:
     import asyncio
 
-    sys.path.insert(0, str(ROOT / "bench"))
-    from load import run_load
+    from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
+    from gesto.service.localserver import serve
 
-    from generative.checkpoint import DEFAULT_CHECKPOINT
-    from service.localserver import serve
+    from bench.load import run_load
 
     print(f"gesto serve, 1 worker, 8 clients of {LOAD_BODY['repetitions']}-repetition "
           f"validated requests, {duration:g} s a run (bare wire client)")
@@ -63,12 +59,12 @@ def under_load(rounds: int, duration: float) -> None:
 
 
 def main() -> None:
-    from planning_cases import lognormal, minimum_jerk
+    from gesto.planning import plan
+    from gesto.robots import simulation
+    from gesto.service.resources import single_threaded_kernels
 
-    import robots
-    from planning import plan
-    from robots import simulation
-    from service.resources import single_threaded_kernels
+    from gesto import robots
+    from tests.planning.planning_cases import lognormal, minimum_jerk
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=9)

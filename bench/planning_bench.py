@@ -2,7 +2,7 @@
 same path and grid. Medians over repeated runs in one process (solver objects warm), plus the
 first ``closest`` solve of a fresh process (CasADi import and solver build).
 
-    .venv/bin/python bench/planning_bench.py [--repeat 30]
+    .venv/bin/python -m bench.planning_bench [--repeat 30]
 
 The profiles are synthetic (the tests' careful and not-careful shapes), so the figures do not
 depend on the generative model: "not careful" is too fast for the arm, so ``closest`` really
@@ -22,14 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "planning"))
-
 COLD = """
-import sys, time
-sys.path.insert(0, {tests!r})
-from planning_cases import lognormal
-import robots
-from planning import cartesian_path, joint_path, rescale, retime
+import time
+from tests.planning.planning_cases import lognormal
+from gesto import robots
+from gesto.planning import cartesian_path, joint_path, rescale, retime
 robot = robots.get_robot("baxter")
 path = cartesian_path(robot, "frontal")
 joints = joint_path(robot, path)
@@ -52,24 +49,24 @@ def median_ms(fn, repeat: int) -> float:
 
 
 def cold_closest_ms(runs: int = 3) -> float:
-    tests = str(Path(__file__).resolve().parents[1] / "tests" / "planning")
+    root = Path(__file__).resolve().parents[1]  # python -c puts it on the path: tests.*
     times = []
     for _ in range(runs):
-        out = subprocess.run([sys.executable, "-c", COLD.format(tests=tests)], check=True,
+        out = subprocess.run([sys.executable, "-c", COLD], check=True, cwd=root,
                              capture_output=True, text=True).stdout.split()
         times.append(float(out[-1]))
     return 1e3 * statistics.median(times)
 
 
 def bench_path(robot_name: str, plane: str, repeat: int) -> dict:
-    from planning_cases import lognormal, minimum_jerk
+    from gesto.planning import cartesian_path, joint_path, rescale, retime
+    from gesto.planning.retiming import build_closest, solve_closest
+    from gesto.planning.retiming.constraints import AccelerationLimit, VelocityLimit
+    from gesto.planning.retiming.grid import build_grid
+    from gesto.planning.retiming.time_optimal import time_optimal
 
-    import robots
-    from planning import cartesian_path, joint_path, rescale, retime
-    from planning.retiming import build_closest, solve_closest
-    from planning.retiming.constraints import AccelerationLimit, VelocityLimit
-    from planning.retiming.grid import build_grid
-    from planning.retiming.time_optimal import time_optimal
+    from gesto import robots
+    from tests.planning.planning_cases import lognormal, minimum_jerk
 
     robot = robots.get_robot(robot_name)
     path = cartesian_path(robot, plane)

@@ -3,7 +3,7 @@ a careful profile from the shipped model, one repetition, both legibility judges
 service runs them) under cProfile, the top functions by their own time. The README's "Where
 the time goes" table is this script's output.
 
-    .venv/bin/python bench/profile_request.py [--requests 20] [--top 10]
+    .venv/bin/python -m bench.profile_request [--requests 20] [--top 10]
 """
 
 from __future__ import annotations
@@ -12,10 +12,6 @@ import argparse
 import cProfile
 import io
 import pstats
-import sys
-from pathlib import Path
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 
 def main() -> None:
@@ -24,11 +20,12 @@ def main() -> None:
     parser.add_argument("--top", type=int, default=10)
     args = parser.parse_args()
 
-    import robots
-    from generative import CarefulnessClassifier, Sampler
-    from generative.style_judge import StyleJudge
-    from planning import plan
-    from service.resources import single_threaded_kernels, unreadable_as_nan
+    from gesto.generative import CarefulnessClassifier, Sampler
+    from gesto.generative.style_judge import StyleJudge
+    from gesto.planning import plan
+    from gesto.service.resources import single_threaded_kernels, unreadable_as_nan
+
+    from gesto import robots
 
     single_threaded_kernels()
     robot = robots.get_robot("baxter")

@@ -1,8 +1,8 @@
 """Retiming at the edges: cost against profile size, the largest input the service accepts, and
 what the modes do to the shipped model's own samples.
 
-    .venv/bin/python bench/retiming_bench.py              # all three parts
-    .venv/bin/python bench/retiming_bench.py --part size  # one of: size, largest, sampled
+    .venv/bin/python -m bench.retiming_bench              # all three parts
+    .venv/bin/python -m bench.retiming_bench --part size  # one of: size, largest, sampled
 
 Targets (issue 12): a retiming's cost grows at most linearly with the number of samples, with
 no per-size build that dominates; the largest input the service accepts plans in under 1 s.
@@ -21,11 +21,10 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-
-from planning import cartesian_path, joint_path, plan, rescale, retime
-from planning.errors import InfeasibleProfile
-from planning.retiming import MODES, closest
-from robots import get_robot
+from gesto.planning import cartesian_path, joint_path, plan, rescale, retime
+from gesto.planning.errors import InfeasibleProfile
+from gesto.planning.retiming import MODES, closest
+from gesto.robots import get_robot
 
 
 @dataclass(frozen=True)
@@ -90,7 +89,7 @@ def part_largest() -> None:
 
 
 def part_sampled() -> None:
-    from generative.sample import Sampler
+    from gesto.generative.sample import Sampler
 
     sampler = Sampler.load()
     rejects = at_ramp = unchanged = 0

@@ -1,7 +1,7 @@
 """Robots: first get_robot (cold, in a fresh process), fk and jacobian per call, and the
 real-time factor of one simulated execution of a 3 s trajectory.
 
-    .venv/bin/python bench/robots_bench.py
+    .venv/bin/python -m bench.robots_bench
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import numpy as np
 COLD = """
 import time
 t = time.perf_counter()
-import robots
+from gesto import robots
 t_import = time.perf_counter() - t
 t = time.perf_counter()
 robots.get_robot({name!r})
@@ -52,8 +52,9 @@ def sweep(robot, duration=3.0, rate=100.0):
 
 
 def main() -> None:
-    import robots
-    from robots.simulation import simulate
+    from gesto.robots.simulation import simulate
+
+    from gesto import robots
 
     print("robot    import[s]  first get_robot[s]  fk[us]  jacobian[us]  sim RTF (3 s)")
     for name in robots.list_robots():

@@ -9,7 +9,7 @@
 3. two instances behind nginx, one killed in the middle of a load run and restarted
    [no failed request].
 
-    .venv/bin/python bench/scale_bench.py [--duration 30] [--rounds 2] [--clients httpx wire]
+    .venv/bin/python -m bench.scale_bench [--duration 30] [--rounds 2] [--clients httpx wire]
         [--throughput-only]
 """
 
@@ -28,11 +28,10 @@ import threading
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-from load import CLIENTS, run_load
+from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
+from gesto.service.localserver import free_port, nginx_conf, serve, wait_ready
 
-from generative.checkpoint import DEFAULT_CHECKPOINT
-from service.localserver import free_port, nginx_conf, serve, wait_ready
+from bench.load import CLIENTS, run_load
 
 ROOT = Path(__file__).parents[1]
 
@@ -71,7 +70,7 @@ def kill_one_mid_run(model: Path, duration: float) -> dict:
             time.sleep(duration * 0.2)
             env = {**os.environ, "GESTO_MODEL_PATH": str(model), "GESTO_LOG_LEVEL": "warning"}
             timeline["restarted"] = subprocess.Popen(
-                [sys.executable, "-m", "service.cli", "serve", "--port", str(ports[0])],
+                [sys.executable, "-m", "gesto.service.cli", "serve", "--port", str(ports[0])],
                 env=env, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
             timeline["restarted_at_s"] = round(time.monotonic() - started, 1)
 

@@ -1,6 +1,6 @@
 """How much each prediction depends on the controller-model parameters nobody publishes.
 
-    .venv/bin/python bench/sensitivity.py      # writes results/sensitivity/{sensitivity.csv,.png}
+    .venv/bin/python -m bench.sensitivity      # writes results/sensitivity/{sensitivity.csv,.png}
 
 For each unpublished parameter (robots/specs: Baxter's spring stiffness and damping, the
 rotor inertia behind each spring, the servo gains (published only for Rethink's rigid Gazebo
@@ -19,11 +19,11 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+from gesto.generative import Sampler
+from gesto.robots.robot import Robot
+from gesto.robots.spec import load_spec, spec_files
 
-import planning
-from generative import Sampler
-from robots.robot import Robot
-from robots.spec import load_spec, spec_files
+from gesto import planning
 
 OUT = Path(__file__).resolve().parent.parent / "results" / "sensitivity"
 SCALES = (0.25, 0.5, 1.0, 2.0, 4.0)

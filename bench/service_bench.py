@@ -12,7 +12,7 @@ client's own CPU time a request (``client_cpu_*_ms``).
 ``plan_one_judge_ms`` is ``planning.plan`` with one judge, for reference (the second judge is
 work the service does, not HTTP's).
 
-    .venv/bin/python bench/service_bench.py [--runs 30] [--model PATH]
+    .venv/bin/python -m bench.service_bench [--runs 30] [--model PATH]
 """
 
 from __future__ import annotations
@@ -24,18 +24,17 @@ import time
 from pathlib import Path
 
 import httpx
-from wire import WireClient
+from gesto.generative import CarefulnessClassifier, Sampler
+from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
+from gesto.service import pipeline
+from gesto.service.document import document
+from gesto.service.localserver import serve
+from gesto.service.resources import load_resources
+from gesto.service.schemas import TrajectoryRequest
+from gesto.service.settings import Settings
 
-import planning
-import robots
-from generative import CarefulnessClassifier, Sampler
-from generative.checkpoint import DEFAULT_CHECKPOINT
-from service import pipeline
-from service.document import document
-from service.localserver import serve
-from service.resources import load_resources
-from service.schemas import TrajectoryRequest
-from service.settings import Settings
+from bench.wire import WireClient
+from gesto import planning, robots
 
 CASES = [
     {"robot": "baxter", "plane": "frontal", "style": "careful"},

@@ -3,7 +3,7 @@ default; the paper's LSTM autoencoder + conditional GAN), sampling, evaluation.
 
 Public API::
 
-    from generative import Sampler, SpeedProfile, CarefulnessClassifier
+    from gesto.generative import Sampler, SpeedProfile, CarefulnessClassifier
     profiles = Sampler.load().sample("careful", n=5, seed=0)   # list[SpeedProfile]
     p = CarefulnessClassifier.load().predict_proba(speed, dt)   # P(careful)
 
@@ -11,8 +11,8 @@ Importing this package loads numpy and torch only: evaluation (scikit-learn, sci
 and figures (matplotlib) are imported when used.
 """
 
-from generative.classifier import CarefulnessClassifier
-from generative.errors import (
+from gesto.generative.classifier import CarefulnessClassifier
+from gesto.generative.errors import (
     CheckpointNotFound,
     GenerativeError,
     InvalidCarefulness,
@@ -23,8 +23,8 @@ from generative.errors import (
     InvalidSeed,
     UnknownStyle,
 )
-from generative.profile import STYLES, SpeedProfile
-from generative.sample import Sampler
+from gesto.generative.profile import STYLES, SpeedProfile
+from gesto.generative.sample import Sampler
 
 __all__ = [
     "STYLES",

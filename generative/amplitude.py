@@ -32,9 +32,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, fields
 
 import numpy as np
+from gesto.generative.profile import STYLES
 from scipy.optimize import minimize
-
-from generative.profile import STYLES
 
 CALIBRATION_DRAWS = 4000
 """Draws per style the sampler's peak model is fitted on."""

@@ -23,10 +23,9 @@ import functools
 from collections.abc import Sequence
 
 import numpy as np
-
-from generative.dataset import Dataset
-from generative.judges import pad
-from generative.profile import STYLES
+from gesto.generative.dataset import Dataset
+from gesto.generative.judges import pad
+from gesto.generative.profile import STYLES
 
 DEFAULT_SYNTHESIZER_SEED = 12345
 """Base seed of ``Synthesizer`` (the shipped data used seed 0)."""
@@ -102,7 +101,7 @@ class MinimumJerkBells:
 def _synthesized(seed: int, dt: float) -> dict[str, tuple[np.ndarray, ...]]:
     """The stand-in synthesized with ``seed``, resampled to ``dt``, per style (cached: one
     synthesis takes about a second)."""
-    from generative.synthesize import synthesize_dataset
+    from gesto.generative.synthesize import synthesize_dataset
 
     pools: dict[str, list[np.ndarray]] = {style: [] for style in STYLES}
     for movement in synthesize_dataset(seed=seed):

@@ -26,10 +26,9 @@ from pathlib import Path
 
 import numpy as np
 import torch
-
-from generative.errors import CheckpointNotFound, InvalidCheckpoint
-from generative.flow_model import FLOW_FORMAT
-from generative.model import ModelConfig, Networks
+from gesto.generative.errors import CheckpointNotFound, InvalidCheckpoint
+from gesto.generative.flow_model import FLOW_FORMAT
+from gesto.generative.model import ModelConfig, Networks
 
 CHECKPOINT_FORMAT = "gesto-cgan/1"
 SHIPPED_CHECKPOINTS = {
@@ -144,7 +143,7 @@ def networks_from_checkpoint(checkpoint: dict, path: str | Path = "checkpoint") 
 def field_from_checkpoint(checkpoint: dict, path: str | Path = "checkpoint"):
     """Rebuild the velocity field of a ``gesto-flow/1`` checkpoint dict (eval mode, no
     gradients)."""
-    from generative.flow_model import FlowConfig, VelocityField
+    from gesto.generative.flow_model import FlowConfig, VelocityField
 
     try:
         state = dict(checkpoint["state"]["field"])

@@ -18,10 +18,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-
-from generative.errors import InvalidCheckpoint, InvalidProfile
-from generative.features import REST_FRACTION, crossing_span, peak_time, resample, rest_to_rest
-from generative.profile import STYLES, check_speed
+from gesto.generative.errors import InvalidCheckpoint, InvalidProfile
+from gesto.generative.features import (
+    REST_FRACTION,
+    crossing_span,
+    peak_time,
+    resample,
+    rest_to_rest,
+)
+from gesto.generative.profile import STYLES, check_speed
 
 SHAPE_POINTS = 12
 FEATURES: tuple[str, ...] = (
@@ -194,7 +199,7 @@ class CarefulnessClassifier:
     @classmethod
     def load(cls, path: str | Path | None = None) -> CarefulnessClassifier:
         """The classifier stored in a GAN checkpoint (the shipped one when ``path`` is None)."""
-        from generative.checkpoint import load_checkpoint
+        from gesto.generative.checkpoint import load_checkpoint
 
         return cls(load_checkpoint(path)["classifier"])
 

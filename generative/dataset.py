@@ -45,9 +45,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-
-from generative.errors import InvalidDataset
-from generative.profile import STYLES, SpeedProfile
+from gesto.generative.errors import InvalidDataset
+from gesto.generative.profile import STYLES, SpeedProfile
 
 WEIGHTS: tuple[str, str] = ("light", "heavy")
 MIN_SAMPLES = 5

@@ -52,12 +52,11 @@ from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
-
-from generative import judges as J
-from generative.dataset import Dataset
-from generative.errors import GenerativeError
-from generative.profile import STYLES
-from generative.splits import PARTS
+from gesto.generative import judges as J
+from gesto.generative.dataset import Dataset
+from gesto.generative.errors import GenerativeError
+from gesto.generative.profile import STYLES
+from gesto.generative.splits import PARTS
 
 SPLITS = ("validation", "test")
 KS_FEATURES = ("peak_speed", "duration", "time_to_peak_fraction", "log_dimensionless_jerk")
@@ -672,7 +671,7 @@ def markdown_table(report: dict) -> str:
 
 def _figures(report: dict, samples: dict, model: str, info: dict, dt: float, out_dir: Path):
     """The PNG figures of ``model`` (and of the judges over all generators): paths."""
-    from generative import figures
+    from gesto.generative import figures
 
     real, synthetic = samples["real"], samples["synthetic"][model]
     metrics = report["generators"][model]
@@ -731,9 +730,9 @@ def write_report(
     Returns:
         The report as written to ``report.json``.
     """
-    from generative.baselines import baselines
-    from generative.dataset import load_dataset
-    from generative.sample import Sampler
+    from gesto.generative.baselines import baselines
+    from gesto.generative.dataset import load_dataset
+    from gesto.generative.sample import Sampler
 
     started = time.perf_counter()
     out_dir = Path(out_dir)

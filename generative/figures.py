@@ -6,9 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-
-from generative.features import summary
-from generative.profile import STYLES
+from gesto.generative.features import summary
+from gesto.generative.profile import STYLES
 
 COLORS = {"real": "#444444", "synthetic": "#d95f02"}
 STYLE_COLORS = {"not_careful": "#1b9e77", "careful": "#7570b3"}

@@ -28,13 +28,11 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import torch
-from tqdm import tqdm
-
-from generative.amplitude import MIN_MOVEMENTS, fit_calibration
-from generative.classifier import fit_classifier
-from generative.dataset import Dataset
-from generative.errors import InvalidDataset
-from generative.flow_model import (
+from gesto.generative.amplitude import MIN_MOVEMENTS, fit_calibration
+from gesto.generative.classifier import fit_classifier
+from gesto.generative.dataset import Dataset
+from gesto.generative.errors import InvalidDataset
+from gesto.generative.flow_model import (
     FLOW_FORMAT,
     FlowConfig,
     FlowNormalization,
@@ -43,9 +41,10 @@ from generative.flow_model import (
     flow_matching_loss,
     init_weights,
 )
-from generative.profile import STYLES
-from generative.splits import check_trainable, split_dataset
-from generative.train import linear_decay
+from gesto.generative.profile import STYLES
+from gesto.generative.splits import check_trainable, split_dataset
+from gesto.generative.train import linear_decay
+from tqdm import tqdm
 
 
 @dataclass(frozen=True)
@@ -235,7 +234,7 @@ def fit_amplitude(checkpoint: dict, speeds: list[np.ndarray], styles: list[str])
     models of the training movements ``speeds`` (with their ``styles``) and of the
     checkpoint's sampler with its own sampling settings and no calibration; None when a
     style has fewer than ``MIN_MOVEMENTS`` of them."""
-    from generative.sample import Sampler  # the sampler reads checkpoints this module writes
+    from gesto.generative.sample import Sampler  # the sampler reads checkpoints this module writes
 
     if min(sum(style == s for style in styles) for s in STYLES) < MIN_MOVEMENTS:
         return None

@@ -6,8 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-
-from generative.errors import InvalidCarefulness, InvalidProfile, UnknownStyle
+from gesto.generative.errors import InvalidCarefulness, InvalidProfile, UnknownStyle
 
 STYLES: tuple[str, str] = ("not_careful", "careful")
 """The two styles, in label order: index 0 is not careful (c = 0), index 1 careful (c = 1)."""

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 from dataclasses import fields, replace
 
-from generative.dataset import Dataset
-from generative.flow_model import SAMPLING_SETTINGS as FLOW_SAMPLING
-from generative.flow_model import FlowConfig
-from generative.flow_train import FlowTrainConfig, train_flow
-from generative.model import ModelConfig
-from generative.train import TrainConfig, train
+from gesto.generative.dataset import Dataset
+from gesto.generative.flow_model import SAMPLING_SETTINGS as FLOW_SAMPLING
+from gesto.generative.flow_model import FlowConfig
+from gesto.generative.flow_train import FlowTrainConfig, train_flow
+from gesto.generative.model import ModelConfig
+from gesto.generative.train import TrainConfig, train
 
 FAMILIES = ("flow", "cgan")
 _CONFIGS = {"flow": (FlowConfig, FlowTrainConfig), "cgan": (ModelConfig, TrainConfig)}

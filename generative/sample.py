@@ -23,21 +23,20 @@ from pathlib import Path
 
 import numpy as np
 import torch
-
-from generative.amplitude import AmplitudeCalibration
-from generative.checkpoint import (
+from gesto.generative.amplitude import AmplitudeCalibration
+from gesto.generative.checkpoint import (
     DEFAULT_CHECKPOINT,
     Normalization,
     field_from_checkpoint,
     load_checkpoint,
     networks_from_checkpoint,
 )
-from generative.classifier import CarefulnessClassifier
-from generative.dataset import MIN_SAMPLES
-from generative.errors import InvalidCheckpoint, InvalidSampleCount, InvalidSeed
-from generative.flow_model import FLOW_FORMAT, FlowNormalization, LengthModel, draw_series
-from generative.model import Networks, draw_noise
-from generative.profile import STYLES, SpeedProfile, check_carefulness, check_style
+from gesto.generative.classifier import CarefulnessClassifier
+from gesto.generative.dataset import MIN_SAMPLES
+from gesto.generative.errors import InvalidCheckpoint, InvalidSampleCount, InvalidSeed
+from gesto.generative.flow_model import FLOW_FORMAT, FlowNormalization, LengthModel, draw_series
+from gesto.generative.model import Networks, draw_noise
+from gesto.generative.profile import STYLES, SpeedProfile, check_carefulness, check_style
 
 END_WINDOW = 4
 """A profile ends at its slowest sample among this many before the active indicator drops."""

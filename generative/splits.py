@@ -12,10 +12,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from generative.dataset import WEIGHTS, Dataset
-from generative.errors import InvalidDataset
-from generative.profile import STYLES
+from gesto.generative.dataset import WEIGHTS, Dataset
+from gesto.generative.errors import InvalidDataset
+from gesto.generative.profile import STYLES
 
 PARTS = ("train", "validation", "test")
 

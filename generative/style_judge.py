@@ -45,11 +45,10 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-
-from generative.errors import InvalidDataset, InvalidProfile
-from generative.features import REST_FRACTION, resample, rest_to_rest
-from generative.judges import spectral_arc_length, speed_peaks
-from generative.profile import STYLES, check_speed, check_style
+from gesto.generative.errors import InvalidDataset, InvalidProfile
+from gesto.generative.features import REST_FRACTION, resample, rest_to_rest
+from gesto.generative.judges import spectral_arc_length, speed_peaks
+from gesto.generative.profile import STYLES, check_speed, check_style
 
 FEATURES: tuple[str, ...] = (
     "log_duration",
@@ -461,7 +460,7 @@ class StyleJudge:
 def human_split(part: str) -> tuple[list[np.ndarray], list[str], float]:
     """Speeds on the dataset's grid, styles and sample period [s] of one part (``train``,
     ``validation`` or ``test``) of the project's split of the shipped dataset."""
-    from generative.splits import split_dataset
+    from gesto.generative.splits import split_dataset
 
     dataset = _shipped_dataset()
     subset = dataset.subset(split_dataset(dataset).ids(part))
@@ -470,7 +469,7 @@ def human_split(part: str) -> tuple[list[np.ndarray], list[str], float]:
 
 @functools.lru_cache(maxsize=1)
 def _shipped_dataset():
-    from generative.dataset import load_dataset
+    from gesto.generative.dataset import load_dataset
 
     return load_dataset()
 
@@ -516,9 +515,9 @@ def evaluate_judge(seed: int = 0) -> dict:
     classifier's checkpoint was trained on the same train split, so that its numbers are
     held-out too).
     """
-    from generative.checkpoint import load_checkpoint
-    from generative.classifier import CarefulnessClassifier
-    from generative.splits import split_dataset
+    from gesto.generative.checkpoint import load_checkpoint
+    from gesto.generative.classifier import CarefulnessClassifier
+    from gesto.generative.splits import split_dataset
 
     judge = StyleJudge.shipped() if seed == 0 else StyleJudge.fit(*human_split("train"), seed=seed)
     checkpoint = load_checkpoint()

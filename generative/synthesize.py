@@ -44,10 +44,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from gesto.generative.dataset import Movement
+from gesto.generative.features import REST_FRACTION
 from scipy.special import ndtr
-
-from generative.dataset import Movement
-from generative.features import REST_FRACTION
 
 SAMPLE_RATE = 22.0
 """Hz, the paper's marker rate."""

@@ -29,14 +29,11 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import torch
 import torch.nn.functional as F
-from scipy.stats import ks_2samp
-from tqdm import tqdm
-
-from generative.checkpoint import CHECKPOINT_FORMAT, Normalization
-from generative.classifier import CarefulnessClassifier, fit_classifier
-from generative.dataset import Dataset
-from generative.features import summary
-from generative.model import (
+from gesto.generative.checkpoint import CHECKPOINT_FORMAT, Normalization
+from gesto.generative.classifier import CarefulnessClassifier, fit_classifier
+from gesto.generative.dataset import Dataset
+from gesto.generative.features import summary
+from gesto.generative.model import (
     Decoder,
     Discriminator,
     Encoder,
@@ -49,9 +46,11 @@ from generative.model import (
     init_weights,
     noise_from_latent,
 )
-from generative.profile import STYLES
-from generative.sample import generate
-from generative.splits import check_trainable, split_dataset
+from gesto.generative.profile import STYLES
+from gesto.generative.sample import generate
+from gesto.generative.splits import check_trainable, split_dataset
+from scipy.stats import ks_2samp
+from tqdm import tqdm
 
 
 @dataclass(frozen=True)

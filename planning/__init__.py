@@ -1,7 +1,7 @@
 """From a desired end-effector speed profile to a joint trajectory within the robot's limits."""
 
-from planning.cartesian import CartesianPath, cartesian_path
-from planning.errors import (
+from gesto.planning.cartesian import CartesianPath, cartesian_path
+from gesto.planning.errors import (
     InfeasibleProfile,
     InvalidArgument,
     InvalidStart,
@@ -10,14 +10,14 @@ from planning.errors import (
     UnplannableGoal,
     UnreachablePath,
 )
-from planning.ik import JointPath, joint_path
-from planning.metrics import Distortion, distortion
-from planning.plan import MODES, Plan, PlanLegibility, plan
-from planning.profile import DesiredMotion, rescale
-from planning.retiming import Envelope, RetimeStatus, Retiming, retime
-from planning.tracking import TrackingMetrics, tracking_metrics
-from planning.trajectory import JointTrajectory
-from planning.validation import Validation, validate
+from gesto.planning.ik import JointPath, joint_path
+from gesto.planning.metrics import Distortion, distortion
+from gesto.planning.plan import MODES, Plan, PlanLegibility, plan
+from gesto.planning.profile import DesiredMotion, rescale
+from gesto.planning.retiming import Envelope, RetimeStatus, Retiming, retime
+from gesto.planning.tracking import TrackingMetrics, tracking_metrics
+from gesto.planning.trajectory import JointTrajectory
+from gesto.planning.validation import Validation, validate
 
 __all__ = [
     "MODES",

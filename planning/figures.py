@@ -5,10 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-
-from planning.errors import InvalidArgument
-from planning.metrics import common_time_speeds
-from planning.plan import Plan
+from gesto.planning.errors import InvalidArgument
+from gesto.planning.metrics import common_time_speeds
+from gesto.planning.plan import Plan
 
 FIGURE_FORMATS = ("png", "svg", "pdf")  # a figure file's suffix names its format
 

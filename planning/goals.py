@@ -14,8 +14,7 @@ from collections.abc import Mapping
 
 import numpy as np
 import pinocchio as pin
-
-from planning.cartesian import (
+from gesto.planning.cartesian import (
     CartesianPath,
     cartesian_path,
     check_orientation,
@@ -24,8 +23,8 @@ from planning.cartesian import (
     plane_from,
     through,
 )
-from planning.errors import InvalidArgument, InvalidStart, UnplannableGoal
-from robots import Robot
+from gesto.planning.errors import InvalidArgument, InvalidStart, UnplannableGoal
+from gesto.robots import Robot
 
 REACH_SAMPLES = 4000  # random configurations whose hand positions bound the reach
 REACH_MARGIN = 1.05  # sampling finds a little less than the true farthest reach
@@ -129,8 +128,8 @@ def goal_path(robot: Robot, plane: str | None = None, length: float | None = Non
 
 @functools.lru_cache(maxsize=16)
 def _reach_box(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
-    from planning.errors import UnreachablePath
-    from planning.ik import joint_path
+    from gesto.planning.errors import UnreachablePath
+    from gesto.planning.ik import joint_path
 
     q = np.array(robot.start_configuration, dtype=float)
     hand = robot.pose(q)[:3, 3]

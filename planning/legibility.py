@@ -23,9 +23,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-
-from planning.errors import InvalidArgument
-from planning.profile import DesiredMotion
+from gesto.planning.errors import InvalidArgument
+from gesto.planning.profile import DesiredMotion
 
 Classifier = Callable[[np.ndarray, float], float]  # (speed [m/s], dt [s]) -> P(careful)
 STYLES = ("careful", "not_careful")

@@ -22,10 +22,9 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-
-from planning.profile import DesiredMotion
-from planning.trajectory import JointTrajectory
-from robots import JointLimits
+from gesto.planning.profile import DesiredMotion
+from gesto.planning.trajectory import JointTrajectory
+from gesto.robots import JointLimits
 
 SHAPE_SAMPLES = 201  # points of the normalized time base
 

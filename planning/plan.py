@@ -13,21 +13,25 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
-
-from planning import validation
-from planning.errors import InvalidArgument
-from planning.goals import goal_path
-from planning.ik import joint_path
-from planning.legibility import Classifier, Reading, check_style, desired_speed, read
-from planning.legible import MIN_LEGIBILITY, LegibleSearch, check_min_legibility, legible_retime
-from planning.metrics import Distortion, distortion
-from planning.profile import MAX_PLANNED_SAMPLES, DesiredMotion, Profile, rescale
-from planning.retiming import MODES as RETIMING_MODES
-from planning.retiming import Binding, Envelope, RetimeStatus, Retiming, retime
-from planning.tracking import tangential_speed
-from planning.trajectory import JointTrajectory, check_control_rate
-from planning.validation import Validation, check_repetitions
-from robots import Robot, cancellation, get_robot
+from gesto.planning import validation
+from gesto.planning.errors import InvalidArgument
+from gesto.planning.goals import goal_path
+from gesto.planning.ik import joint_path
+from gesto.planning.legibility import Classifier, Reading, check_style, desired_speed, read
+from gesto.planning.legible import (
+    MIN_LEGIBILITY,
+    LegibleSearch,
+    check_min_legibility,
+    legible_retime,
+)
+from gesto.planning.metrics import Distortion, distortion
+from gesto.planning.profile import MAX_PLANNED_SAMPLES, DesiredMotion, Profile, rescale
+from gesto.planning.retiming import MODES as RETIMING_MODES
+from gesto.planning.retiming import Binding, Envelope, RetimeStatus, Retiming, retime
+from gesto.planning.tracking import tangential_speed
+from gesto.planning.trajectory import JointTrajectory, check_control_rate
+from gesto.planning.validation import Validation, check_repetitions
+from gesto.robots import Robot, cancellation, get_robot
 
 CUT = 0.01  # planned speed this far (relative) below the desired one counts as cut
 NEAR_REST = 0.05  # ... where the desired speed is above this fraction of its peak

@@ -33,9 +33,8 @@ from dataclasses import dataclass, replace
 from typing import Protocol
 
 import numpy as np
-
-from planning.errors import InvalidArgument
-from robots.arrays import frozen
+from gesto.planning.errors import InvalidArgument
+from gesto.robots.arrays import frozen
 
 MIN_SAMPLES = 3
 MAX_DURATION = 60.0  # [s]: a transport movement, not a day's work

@@ -14,14 +14,13 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+from gesto.planning.errors import InvalidArgument
+from gesto.planning.legibility import Classifier, legibility
+from gesto.planning.metrics import pearson
+from gesto.planning.profile import DesiredMotion
+from gesto.planning.trajectory import JointTrajectory
 from scipy.ndimage import convolve1d
 from scipy.signal import savgol_coeffs
-
-from planning.errors import InvalidArgument
-from planning.legibility import Classifier, legibility
-from planning.metrics import pearson
-from planning.profile import DesiredMotion
-from planning.trajectory import JointTrajectory
 
 FILTER_WINDOW = 0.09  # [s]: long enough to smooth marker-like noise, short against a movement
 FILTER_ORDER = 3

@@ -10,10 +10,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from planning.errors import InvalidArgument
-from planning.ik import JointPath
-from robots.arrays import frozen
+from gesto.planning.errors import InvalidArgument
+from gesto.planning.ik import JointPath
+from gesto.robots.arrays import frozen
 
 MIN_CONTROL_RATE = 10.0  # [Hz]
 MAX_CONTROL_RATE = 1000.0  # [Hz]

@@ -10,13 +10,12 @@ import time as clock
 from dataclasses import dataclass
 
 import numpy as np
-
-from planning.errors import InvalidArgument
-from planning.profile import DesiredMotion
-from planning.tracking import Classifier, TrackingMetrics, median_metrics, tracking_metrics
-from planning.trajectory import JointTrajectory
-from robots import Robot
-from robots.simulation import Execution, simulate_batch, simulate_repetitions
+from gesto.planning.errors import InvalidArgument
+from gesto.planning.profile import DesiredMotion
+from gesto.planning.tracking import Classifier, TrackingMetrics, median_metrics, tracking_metrics
+from gesto.planning.trajectory import JointTrajectory
+from gesto.robots import Robot
+from gesto.robots.simulation import Execution, simulate_batch, simulate_repetitions
 
 MAX_REPETITIONS = 100
 # What passing each limit means on the real robot (docs/validation.md, "Limits passed").
@@ -47,7 +46,7 @@ class Validation:
 
     def executed_speeds(self) -> np.ndarray:
         """Executed hand speed [m/s] of every repetition, shape (repetitions, k)."""
-        from planning.tracking import executed_speed
+        from gesto.planning.tracking import executed_speed
 
         return np.array([executed_speed(e) for e in self.executions])
 
@@ -77,7 +76,7 @@ def validate(robot: Robot, desired: DesiredMotion, trajectory: JointTrajectory,
     if perturb:
         executions = simulate_repetitions(robot, trajectory, repetitions, seed)
     else:
-        from robots.simulation import Perturbation
+        from gesto.robots.simulation import Perturbation
 
         executions = simulate_batch(robot, trajectory,
                                     [Perturbation.none(robot.dof)] * repetitions)

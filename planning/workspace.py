@@ -13,18 +13,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from planning.cartesian import CartesianPath
-from planning.errors import UnreachablePath
-from planning.ik import (
+from gesto.planning.cartesian import CartesianPath
+from gesto.planning.errors import UnreachablePath
+from gesto.planning.ik import (
     ORIENTATION_TOLERANCE,
     POSITION_TOLERANCE,
     IKOptions,
     joint_path,
     solve_pose,
 )
-from robots import Robot
-from robots.spec import PLANE_NAMES
+from gesto.robots import Robot
+from gesto.robots.spec import PLANE_NAMES
 
 
 @dataclass(frozen=True)
@@ -151,7 +150,7 @@ REACH_LIMIT = 2.0  # [m], the longest line tried
 def plane_reach(robot: Robot, name: str) -> PlaneReach:
     """Binary search, by IK along the line (``planning.ik.joint_path``, as a plane goal without
     a start is planned), of the longest reachable line of plane ``name``."""
-    from planning.cartesian import cartesian_path
+    from gesto.planning.cartesian import cartesian_path
 
     def reachable(length: float) -> str:
         try:

@@ -1,14 +1,14 @@
 """Robot arms: specs, Pinocchio kinematics, MuJoCo models and the tracking simulation."""
 
-from robots.errors import (
+from gesto.robots.errors import (
     InvalidConfiguration,
     InvalidSpec,
     RobotError,
     UnknownPlane,
     UnknownRobot,
 )
-from robots.registry import ROBOTS_DIR_ENV, SpecProblem, get_robot, list_robots, spec_problems
-from robots.robot import JointLimits, Plane, Robot
+from gesto.robots.registry import ROBOTS_DIR_ENV, SpecProblem, get_robot, list_robots, spec_problems
+from gesto.robots.robot import JointLimits, Plane, Robot
 
 __all__ = [
     "ROBOTS_DIR_ENV",

@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 if TYPE_CHECKING:
-    from robots.robot import Robot
+    from gesto.robots.robot import Robot
 
 LINK_RADIUS = 0.03  # [m], drawing only
 SITE_NAME = "end_effector"

@@ -18,9 +18,9 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from robots.errors import InvalidSpec, UnknownRobot
-from robots.robot import Robot
-from robots.spec import SPEC_DIR, load_spec, spec_files
+from gesto.robots.errors import InvalidSpec, UnknownRobot
+from gesto.robots.robot import Robot
+from gesto.robots.spec import SPEC_DIR, load_spec, spec_files
 
 ROBOTS_DIR_ENV = "GESTO_ROBOTS_DIR"
 

@@ -13,11 +13,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
-
-from robots.arrays import frozen
-from robots.errors import InvalidConfiguration, InvalidSpec, UnknownPlane
-from robots.spec import PLANE_NAMES, RobotSpec
-from robots.urdf import urdf_path
+from gesto.robots.arrays import frozen
+from gesto.robots.errors import InvalidConfiguration, InvalidSpec, UnknownPlane
+from gesto.robots.spec import PLANE_NAMES, RobotSpec
+from gesto.robots.urdf import urdf_path
 
 if TYPE_CHECKING:
     import mujoco
@@ -200,7 +199,7 @@ class Robot:
     def mujoco_model(self) -> mujoco.MjModel:
         """The MuJoCo model of this arm, built once and shared (treat it as read-only)."""
         if self._mujoco_model is None:
-            from robots.mujoco_model import build_mujoco_model
+            from gesto.robots.mujoco_model import build_mujoco_model
 
             self._mujoco_model = build_mujoco_model(self)
         return self._mujoco_model

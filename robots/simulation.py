@@ -27,12 +27,11 @@ from typing import Protocol
 import mujoco
 import mujoco.rollout
 import numpy as np
-
-from robots import cancellation
-from robots.arrays import frozen
-from robots.controllers import controller_references
-from robots.errors import InvalidConfiguration, RobotError
-from robots.robot import Robot
+from gesto.robots import cancellation
+from gesto.robots.arrays import frozen
+from gesto.robots.controllers import controller_references
+from gesto.robots.errors import InvalidConfiguration, RobotError
+from gesto.robots.robot import Robot
 
 SETTLE_TIME = 0.5  # [s] recorded after the trajectory ends: a lagging arm is still arriving
 DEFAULT_BOUNDS = {

@@ -19,9 +19,8 @@ from typing import Any
 
 import numpy as np
 import yaml
-
-from robots.arrays import frozen
-from robots.errors import InvalidSpec
+from gesto.robots.arrays import frozen
+from gesto.robots.errors import InvalidSpec
 
 SPEC_DIR = Path(__file__).parent / "specs"
 PLANE_NAMES = ("frontal", "sagittal", "oblique")

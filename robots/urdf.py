@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib.metadata
 from pathlib import Path
 
-from robots.spec import UrdfSource
+from gesto.robots.spec import UrdfSource
 
 
 def urdf_path(source: UrdfSource) -> Path:

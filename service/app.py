@@ -8,16 +8,15 @@ from fastapi import Depends
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.routing import APIRoute
 from fastapi_offline import FastAPIOffline
-
-from service import problems
-from service.dependencies import Admission
-from service.middleware import RequestGate
-from service.observability import Observe, configure_logging, metrics_response
-from service.resources import Loader
-from service.routers import health, playground, profiles, robots, trajectories
-from service.schemas import LIMITS
-from service.security import api_key_header, bearer
-from service.settings import Settings, get_settings
+from gesto.service import problems
+from gesto.service.dependencies import Admission
+from gesto.service.middleware import RequestGate
+from gesto.service.observability import Observe, configure_logging, metrics_response
+from gesto.service.resources import Loader
+from gesto.service.routers import health, playground, profiles, robots, trajectories
+from gesto.service.schemas import LIMITS
+from gesto.service.security import api_key_header, bearer
+from gesto.service.settings import Settings, get_settings
 
 DESCRIPTION = """
 Human-like, style-conditioned robot arm movements. A generative model trained on human

@@ -23,8 +23,7 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
-
-from planning.errors import InvalidArgument
+from gesto.planning.errors import InvalidArgument
 
 TRAJECTORY_TOPIC = "/gesto/joint_trajectory"
 JOINT_STATES_TOPIC = "/gesto/joint_states"
@@ -65,7 +64,7 @@ def storage_of(path: Path | str) -> str:
 def check_path(path: Path | str) -> str:
     """``storage_of(path)``, and ``InvalidArgument`` when no file can be written there (a
     folder, or no folder to hold it): checked before planning, and again when writing."""
-    from service.errors import check_writable
+    from gesto.service.errors import check_writable
 
     storage = storage_of(Path(path))
     check_writable(path, "the bag")
@@ -105,7 +104,7 @@ def trajectory_message(trajectory):
 
 def joint_state_messages(states: JointStates):
     """(bag time [ns], ``sensor_msgs/msg/JointState``) for every sample of ``states``."""
-    from service.document import seconds_nanoseconds
+    from gesto.service.document import seconds_nanoseconds
 
     types = _typestore().types
     Time, Header = types["builtin_interfaces/msg/Time"], types["std_msgs/msg/Header"]
@@ -150,7 +149,7 @@ def plan_states(plan) -> JointStates | None:
 
 def plan_trajectory(plan, frame_id: str):
     """A ``planning.Plan``'s trajectory as the response's ``format: "ros2"`` gives it."""
-    from service.document import trajectory_body
+    from gesto.service.document import trajectory_body
 
     return trajectory_body(plan.trajectory, "ros2", frame_id)
 

@@ -15,7 +15,7 @@ import re
 import sys
 from collections.abc import Iterable, Sequence
 
-from service import commands
+from gesto.service import commands
 
 _NUMBER = r"(?:(?:\d+(?:\.\d*)?|\.\d+)(?:e[-+]?\d+)?|inf(?:inity)?|nan)"
 # A negative number, or a comma list of numbers whose first is negative: "-1", "-0.3,0.2,0.1".
@@ -127,7 +127,7 @@ def _robots_dir_option(parser: argparse.ArgumentParser, default) -> None:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.robots_dir is not None:
-        from robots import ROBOTS_DIR_ENV
+        from gesto.robots import ROBOTS_DIR_ENV
 
         # The environment, so that the service's worker processes see it too.
         os.environ[ROBOTS_DIR_ENV] = os.path.abspath(args.robots_dir)
@@ -136,7 +136,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         return 130
     except Exception as error:  # domain errors carry a message meant for the user
-        from service.errors import user_facing
+        from gesto.service.errors import user_facing
 
         message = user_facing(error)
         if message is None:

@@ -9,11 +9,10 @@ from typing import Annotated
 import anyio
 import anyio.to_thread
 from fastapi import Depends, Request
-
-from robots.cancellation import Cancelled, CancelToken, cancellable
-from service.problems import ProblemError
-from service.resources import Loader, Resources
-from service.settings import Settings
+from gesto.robots.cancellation import Cancelled, CancelToken, cancellable
+from gesto.service.problems import ProblemError
+from gesto.service.resources import Loader, Resources
+from gesto.service.settings import Settings
 
 
 def get_loader(request: Request) -> Loader:

@@ -8,11 +8,10 @@ Numbers keep ``DIGITS`` decimals (micro-radians and micrometres); joint position
 from __future__ import annotations
 
 import numpy as np
-
-from planning.retiming import TRAJECTORY_TOLERANCE
-from planning.tracking import tangential_speed
-from service.pipeline import Outcome, Request
-from service.schemas import (
+from gesto.planning.retiming import TRAJECTORY_TOLERANCE
+from gesto.planning.tracking import tangential_speed
+from gesto.service.pipeline import Outcome, Request
+from gesto.service.schemas import (
     Binding,
     ColumnarTrajectory,
     Distortion,

@@ -5,14 +5,14 @@ from __future__ import annotations
 import sys
 
 # Each package's error base, by the module that defines it.
-_DOMAIN_ERRORS = (("robots.errors", "RobotError"), ("planning.errors", "PlanningError"),
-                  ("generative.errors", "GenerativeError"))
+_DOMAIN_ERRORS = (("gesto.robots.errors", "RobotError"), ("gesto.planning.errors", "PlanningError"),
+                  ("gesto.generative.errors", "GenerativeError"))
 
 
 def domain_error_types() -> tuple[type[Exception], ...]:
-    from generative.errors import GenerativeError
-    from planning.errors import PlanningError
-    from robots.errors import RobotError
+    from gesto.generative.errors import GenerativeError
+    from gesto.planning.errors import PlanningError
+    from gesto.robots.errors import RobotError
 
     return (RobotError, PlanningError, GenerativeError)
 
@@ -31,7 +31,7 @@ def check_writable(path, what: str) -> None:
     costs nothing."""
     from pathlib import Path
 
-    from planning.errors import InvalidArgument
+    from gesto.planning.errors import InvalidArgument
 
     path = Path(path)
     if path.is_dir():

@@ -17,11 +17,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from gesto.planning.legible import MIN_LEGIBILITY, SLOW_DOWNS
+from gesto.robots.spec import PLANE_NAMES
+from gesto.service import pipeline
 
-import robots
-from planning.legible import MIN_LEGIBILITY, SLOW_DOWNS
-from robots.spec import PLANE_NAMES
-from service import pipeline
+from gesto import robots
 
 # The paper's figures for the real robots (its Sec. "Pearson Correlation Coefficient" and
 # "Maximum velocity"): median Pearson per robot and style, and what it says of the peaks.
@@ -56,7 +56,7 @@ class ExperimentContext:
     sampler = None
 
     def __init__(self, classifier=None, judge=None) -> None:
-        from service.resources import unreadable_as_nan
+        from gesto.service.resources import unreadable_as_nan
 
         self.classifier = classifier
         self.judges = (None if classifier is None else unreadable_as_nan(classifier.predict_proba),
@@ -135,7 +135,7 @@ def run(out: Path, sampler, classifier=None, repetitions: int = 10, seed: int = 
                 progress(repetitions)
     files = {"results": out / "results.csv"}
     write_csv(files["results"], rows)
-    from service import experiment_figures
+    from gesto.service import experiment_figures
 
     first = [r for r in rows if r["mode"] == modes[0]]
     files.update(experiment_figures.draw_all(out, first, curves))

@@ -5,8 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-
-from robots.spec import PLANE_NAMES
+from gesto.robots.spec import PLANE_NAMES
 
 PLANE_COLORS = {"frontal": "tab:blue", "oblique": "tab:orange", "sagittal": "tab:green"}
 # The paper shows ProfileNC2 / ProfileC1 on Baxter and ProfileNC3 / ProfileC3 on iCub.
@@ -119,7 +118,7 @@ def draw_legibility(out: Path, rows: list[dict], modes) -> Path:
     """Executed legibility per case (plane, profile) in each mode: the median over the
     repetitions and their interquartile range, one panel per robot and judge, with the
     goal line."""
-    from service.experiment import LEGIBLE_GOAL
+    from gesto.service.experiment import LEGIBLE_GOAL
 
     plt = _pyplot()
     robots = sorted({r["robot"] for r in rows})

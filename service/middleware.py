@@ -18,8 +18,8 @@ from __future__ import annotations
 import asyncio
 import time
 
-from service.problems import problem_response
-from service.security import key_matches
+from gesto.service.problems import problem_response
+from gesto.service.security import key_matches
 
 JSON_TYPES = ("application/json",)
 CREDENTIALS = ("authorization", "x-api-key")

@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
+from gesto.robots import Robot
 
-import planning
-from robots import Robot
+from gesto import planning
 
 STYLES = ("careful", "not_careful")
 

@@ -15,11 +15,11 @@ import re
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from gesto.generative import GenerativeError
+from gesto.planning import PlanningError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-import robots
-from generative import GenerativeError
-from planning import PlanningError
+from gesto import robots
 
 PROBLEM_JSON = "application/problem+json"
 INVALID_REQUEST = "urn:gesto:problem:invalid-request"
@@ -110,7 +110,7 @@ def domain_problem(error: Exception) -> dict:
 def problem_extra(error: Exception) -> dict:
     """Structured fields a caller can act on, beside the sentence: where and why a path is
     unreachable."""
-    from planning.errors import UnreachablePath
+    from gesto.planning.errors import UnreachablePath
 
     if isinstance(error, UnreachablePath) and error.fraction is not None:
         return {"unreachable": {"s": error.s, "fraction": error.fraction,
@@ -191,7 +191,7 @@ def validation_detail(errors, body: str | None = None,
     list. A JSON syntax error names its line, column and character in ``body`` (the request's
     text) and the decoder's reason."""
     if limit is None:
-        from service.settings import get_settings
+        from gesto.service.settings import get_settings
 
         limit = get_settings().max_problems
     errors = list(errors)
@@ -271,7 +271,7 @@ def install(app: FastAPI) -> None:
         return problem_response(error.status, error.detail, error.type, headers=error.headers,
                                 **error.extra)
 
-    from service.pipeline import RequestRefused
+    from gesto.service.pipeline import RequestRefused
 
     @app.exception_handler(RequestRefused)
     async def _refused(_: Request, error: RequestRefused):

@@ -9,11 +9,12 @@ import threading
 import time
 from dataclasses import dataclass, field
 
-import robots
-from generative import CarefulnessClassifier, Sampler
-from generative.style_judge import StyleJudge
-from robots import simulation
-from service.settings import Settings
+from gesto.generative import CarefulnessClassifier, Sampler
+from gesto.generative.style_judge import StyleJudge
+from gesto.robots import simulation
+from gesto.service.settings import Settings
+
+from gesto import robots
 
 log = logging.getLogger("gesto.service")
 
@@ -32,7 +33,7 @@ class Resources:
     @property
     def limits(self):
         """The service's limits on one request (``service.pipeline.Limits``)."""
-        from service.pipeline import Limits
+        from gesto.service.pipeline import Limits
 
         return Limits(max_duration=self.settings.max_duration,
                       max_answer_bytes=self.settings.max_answer_bytes)
@@ -40,7 +41,7 @@ class Resources:
     def robot(self, name: str) -> robots.Robot:
         """The robot this service plans for called ``name``, in any case (``Baxter``); else
         ``UnknownRobot`` suggesting the closest names."""
-        from robots.registry import lookup_name
+        from gesto.robots.registry import lookup_name
 
         found = lookup_name(name, self.robots)
         if found is None:
@@ -57,7 +58,7 @@ class Resources:
 def unreadable_as_nan(predict):
     """``predict`` (speed, dt) -> P(careful), answering NaN for a movement too short for it to
     read, as ``planning.legibility`` expects of a judge."""
-    from generative.errors import InvalidProfile
+    from gesto.generative.errors import InvalidProfile
 
     def judge(speed, dt) -> float:
         try:
@@ -102,8 +103,8 @@ def load_robots() -> tuple[dict[str, robots.Robot], list[robots.SpecProblem]]:
     """The shipped robots, and each user spec that passes every check of
     ``gesto robots check`` (``service.robot_check``); a user spec that fails is left out with
     its problems, and never stops the others."""
-    from robots.spec import spec_files
-    from service.robot_check import BUILD_ERRORS, build_problem, check_robot
+    from gesto.robots.spec import spec_files
+    from gesto.service.robot_check import BUILD_ERRORS, build_problem, check_robot
 
     shipped = set(spec_files())
     arms, problems = {}, list(robots.spec_problems())

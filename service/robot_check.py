@@ -14,9 +14,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-
-from robots import InvalidSpec, Robot, SpecProblem
-from robots.spec import load_spec
+from gesto.robots import InvalidSpec, Robot, SpecProblem
+from gesto.robots.spec import load_spec
 
 HAND_AGREEMENT = 1e-6  # [m], Pinocchio and MuJoCo on the hand at the start configuration
 # What building a robot from a spec raises on a bad one: the spec or its URDF
@@ -72,8 +71,7 @@ def check_spec_file(path: str | Path) -> SpecReport:
 def check_robot(robot: Robot, report: SpecReport | None = None) -> SpecReport:
     """The model and reach checks of a built robot."""
     import mujoco
-
-    from planning.workspace import plane_reach
+    from gesto.planning.workspace import plane_reach
 
     report = report or SpecReport(robot.spec.file, robot.name, robot.dof)
     try:

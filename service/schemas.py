@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
+from gesto.service.settings import get_settings
 from pydantic import (
     BaseModel,
     BeforeValidator,
@@ -14,8 +15,6 @@ from pydantic import (
     model_validator,
 )
 from typing_extensions import TypeAliasType
-
-from service.settings import get_settings
 
 # A TypeAliasType is one named schema in the spec (components/schemas/<its name>), so
 # generated clients get one type for it (`Style`), not one per field that uses it
@@ -324,7 +323,7 @@ class TrajectoryRequest(Strict):
 
     def pipeline_request(self):
         """This body as the transport-free request ``service.pipeline.run`` takes."""
-        from service import pipeline
+        from gesto.service import pipeline
 
         profile = self.profile
         return pipeline.Request(

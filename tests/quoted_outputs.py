@@ -31,7 +31,6 @@ from collections.abc import Callable
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 REGION = re.compile(r"(<!-- quoted: (?P<name>[\w./-]+) -->\n)(?P<body>.*?)(<!-- /quoted -->)",
@@ -142,8 +141,7 @@ def readme_answer() -> dict:
     """The README's request answered by the app (the shipped model), trimmed as its jq filter
     does."""
     from fastapi.testclient import TestClient
-
-    from service.app import create_app
+    from gesto.service.app import create_app
 
     with TestClient(create_app(wait=True)) as client:
         response = client.post("/v1/trajectories", json=README_REQUEST)
@@ -196,7 +194,7 @@ def readme_target() -> str:
 
 
 def style_judge() -> str:
-    from generative.style_judge import evaluate_judge
+    from gesto.generative.style_judge import evaluate_judge
 
     result = evaluate_judge()
     lines = ["| split | judge accuracy | classifier accuracy | agreement |", "|---|---|---|---|"]
@@ -212,10 +210,10 @@ def style_judge() -> str:
 
 def run_experiment(name: str, out: Path) -> Path:
     """The committed run ``name`` of ``RUNS``, made again into ``out``; its summary's path."""
-    from generative import CarefulnessClassifier, Sampler
-    from generative.style_judge import StyleJudge
-    from service import experiment
-    from service.resources import single_threaded_kernels
+    from gesto.generative import CarefulnessClassifier, Sampler
+    from gesto.generative.style_judge import StyleJudge
+    from gesto.service import experiment
+    from gesto.service.resources import single_threaded_kernels
 
     single_threaded_kernels()  # as `gesto experiment` runs
     options = dict(RUNS[name])

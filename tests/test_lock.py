@@ -10,10 +10,11 @@ from importlib import metadata
 from pathlib import Path
 
 import pytest
-from lockfile import LOCK, SERVE_LOCK, hashes, locked, pins
 from packaging.markers import default_environment
 from packaging.requirements import Requirement
 from packaging.utils import canonicalize_name
+
+from tests.lockfile import LOCK, SERVE_LOCK, hashes, locked, pins
 
 ROOT = Path(__file__).resolve().parents[1]
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
@@ -105,3 +106,17 @@ def test_every_install_path_installs_the_lock_and_only_it():
     dockerfile = (ROOT / "Dockerfile").read_text()
     assert "--require-hashes --no-deps -r requirements-serve.lock" in dockerfile
     assert "make test" in (ROOT / ".ci" / "run").read_text()
+
+
+def test_every_package_folder_is_installed_under_gesto():
+    """pyproject maps the repository's folders into the one gesto package: every folder with
+    an __init__.py is one of its packages, and nothing else is."""
+    setuptools = PYPROJECT["tool"]["setuptools"]
+    folders = setuptools["package-dir"]
+    found = set()
+    for name, folder in folders.items():
+        for init in (ROOT / folder).rglob("__init__.py"):
+            relative = init.parent.relative_to(ROOT / folder).parts
+            if "__pycache__" not in relative:
+                found.add(".".join([name, *relative]))
+    assert set(setuptools["packages"]) == found

@@ -11,7 +11,8 @@ import sys
 from pathlib import Path
 
 import pytest
-from stored_outputs import OTHER_CPU
+
+from tests.stored_outputs import OTHER_CPU
 
 ROOT = Path(__file__).resolve().parents[1]
 TESTS = [

@@ -9,7 +9,8 @@ import re
 from pathlib import Path
 
 import pytest
-import quoted_outputs as quoted
+
+import tests.quoted_outputs as quoted
 
 ROOT = Path(__file__).resolve().parents[1]
 REGIONS = quoted.all_regions()

@@ -4,10 +4,15 @@
 limits as constraints on b = sdot^2, the mapping to time, and one module per mode.
 """
 
-from planning.retiming.closest import JERK_WEIGHT, ClosestProblem, build_closest, solve_closest
-from planning.retiming.constraints import AccelerationLimit, AccelerationRows, VelocityLimit
-from planning.retiming.grid import DesiredOnGrid, PathGrid, build_grid
-from planning.retiming.modes import (
+from gesto.planning.retiming.closest import (
+    JERK_WEIGHT,
+    ClosestProblem,
+    build_closest,
+    solve_closest,
+)
+from gesto.planning.retiming.constraints import AccelerationLimit, AccelerationRows, VelocityLimit
+from gesto.planning.retiming.grid import DesiredOnGrid, PathGrid, build_grid
+from gesto.planning.retiming.modes import (
     LIMIT_TOLERANCE,
     MODES,
     TRAJECTORY_TOLERANCE,
@@ -16,9 +21,9 @@ from planning.retiming.modes import (
     check_mode,
     retime,
 )
-from planning.retiming.parametrization import PathParametrization, parametrize
-from planning.retiming.time_optimal import Envelope, time_optimal, toppra_instance
-from planning.retiming.usage import (
+from gesto.planning.retiming.parametrization import PathParametrization, parametrize
+from gesto.planning.retiming.time_optimal import Envelope, time_optimal, toppra_instance
+from gesto.planning.retiming.usage import (
     Binding,
     DenseUsage,
     LimitUsage,

@@ -59,10 +59,9 @@ import threading
 from dataclasses import dataclass, replace
 
 import numpy as np
-
-from planning.errors import InvalidArgument, RetimingFailed
-from planning.retiming.constraints import AccelerationRows
-from planning.retiming.grid import PathGrid
+from gesto.planning.errors import InvalidArgument, RetimingFailed
+from gesto.planning.retiming.constraints import AccelerationRows
+from gesto.planning.retiming.grid import PathGrid
 
 JERK_WEIGHT = 0.0  # default weight of J relative to T
 MAX_JERK_WEIGHT = 1.0

@@ -11,11 +11,10 @@ become feasible.
 from __future__ import annotations
 
 import numpy as np
-
-from planning.errors import InfeasibleProfile
-from planning.retiming.grid import PathGrid
-from planning.retiming.parametrization import PathParametrization
-from planning.retiming.usage import DenseUsage
+from gesto.planning.errors import InfeasibleProfile
+from gesto.planning.retiming.grid import PathGrid
+from gesto.planning.retiming.parametrization import PathParametrization
+from gesto.planning.retiming.usage import DenseUsage
 
 
 def check_exact(usage: DenseUsage, parametrization: PathParametrization, grid: PathGrid,

@@ -26,10 +26,9 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
-
-from planning.errors import InvalidArgument
-from planning.ik import JointPath
-from planning.profile import DesiredMotion
+from gesto.planning.errors import InvalidArgument
+from gesto.planning.ik import JointPath
+from gesto.planning.profile import DesiredMotion
 
 MERGE_DISTANCE = 1e-13  # relative to the path's length: nodes closer are one point of it
 LENGTH_TOLERANCE = 1e-9  # relative: the desired motion must cover the joint path's length

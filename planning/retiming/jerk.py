@@ -29,11 +29,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
-from planning.errors import InfeasibleProfile, RetimingFailed
-from planning.retiming.parametrization import PathParametrization, parametrize
-from planning.trajectory import sample_joints
-from robots.controllers import interpolated_commands
+from gesto.planning.errors import InfeasibleProfile, RetimingFailed
+from gesto.planning.retiming.parametrization import PathParametrization, parametrize
+from gesto.planning.trajectory import sample_joints
+from gesto.robots.controllers import interpolated_commands
 
 JERK_STEP = 0.01  # relative, of the upward scan for the smallest slow-down
 JERK_MAX_SLOW_DOWN = 100.0  # beyond this something is wrong: give up

@@ -37,24 +37,23 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
-
-from planning.errors import InvalidArgument, RetimingFailed
-from planning.ik import JointPath
-from planning.profile import DesiredMotion
-from planning.retiming.closest import (
+from gesto.planning.errors import InvalidArgument, RetimingFailed
+from gesto.planning.ik import JointPath
+from gesto.planning.profile import DesiredMotion
+from gesto.planning.retiming.closest import (
     JERK_WEIGHT,
     MAX_JERK_WEIGHT,
     build_closest,
     solve_closest,
 )
-from planning.retiming.constraints import AccelerationLimit, VelocityLimit
-from planning.retiming.exact import check_exact
-from planning.retiming.grid import DesiredOnGrid, PathGrid, build_grid
-from planning.retiming.jerk import within_jerk
-from planning.retiming.parametrization import PathParametrization, parametrize
-from planning.retiming.scaled import time_scale
-from planning.retiming.time_optimal import Envelope, envelope_from, time_optimal
-from planning.retiming.usage import (
+from gesto.planning.retiming.constraints import AccelerationLimit, VelocityLimit
+from gesto.planning.retiming.exact import check_exact
+from gesto.planning.retiming.grid import DesiredOnGrid, PathGrid, build_grid
+from gesto.planning.retiming.jerk import within_jerk
+from gesto.planning.retiming.parametrization import PathParametrization, parametrize
+from gesto.planning.retiming.scaled import time_scale
+from gesto.planning.retiming.time_optimal import Envelope, envelope_from, time_optimal
+from gesto.planning.retiming.usage import (
     Binding,
     InteriorPoints,
     bindings,
@@ -62,9 +61,9 @@ from planning.retiming.usage import (
     interior_points,
     limit_usage,
 )
-from planning.trajectory import JointTrajectory, check_control_rate, sample_trajectory
-from robots import cancellation
-from robots.arrays import frozen as _frozen
+from gesto.planning.trajectory import JointTrajectory, check_control_rate, sample_trajectory
+from gesto.robots import cancellation
+from gesto.robots.arrays import frozen as _frozen
 
 MODES = ("closest", "time_optimal", "scaled", "exact")
 LIMIT_TOLERANCE = 1e-6  # relative: limit use up to 1 + this counts as within the limits

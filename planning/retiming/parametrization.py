@@ -12,9 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from planning.errors import RetimingFailed
-from robots.arrays import frozen
+from gesto.planning.errors import RetimingFailed
+from gesto.robots.arrays import frozen
 
 
 @dataclass(frozen=True)

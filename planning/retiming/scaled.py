@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 
-from planning.retiming.usage import DenseUsage
+from gesto.planning.retiming.usage import DenseUsage
 
 
 def time_scale(usage: DenseUsage) -> float:

@@ -17,9 +17,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-
-from planning.retiming.constraints import AccelerationRows, VelocityLimit
-from planning.retiming.grid import PathGrid
+from gesto.planning.retiming.constraints import AccelerationRows, VelocityLimit
+from gesto.planning.retiming.grid import PathGrid
 
 BINDING = 1.0 - 1e-4  # a limit used at least this much is binding
 

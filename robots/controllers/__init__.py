@@ -21,9 +21,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-
-from robots.controllers import franka, icub, rsdk, ur
-from robots.spec import ControllerSpec
+from gesto.robots.controllers import franka, icub, rsdk, ur
+from gesto.robots.spec import ControllerSpec
 
 
 @dataclass(frozen=True)

@@ -77,8 +77,7 @@ aborted for tracking error), and whatever limits the firmware puts on servoj's a
 from __future__ import annotations
 
 import numpy as np
-
-from robots.controllers.franka import sample_splines
+from gesto.robots.controllers.franka import sample_splines
 
 JOINT_IGNORE_SPEED = 20.0  # [rad/s], external_control.urscript
 DRIVER_SERVOJ_GAIN = 2000.0  # ur.ros2_control.xacro / ur_driver.h's default

@@ -35,13 +35,12 @@ def register(subparsers) -> None:
 
 def run_experiment(args: argparse.Namespace) -> int:
     check_names(args)  # misspelt robots or planes are refused before the models load
+    from gesto.generative import CarefulnessClassifier, Sampler
+    from gesto.generative.style_judge import StyleJudge
+    from gesto.planning.validation import check_repetitions
+    from gesto.service import experiment
+    from gesto.service.resources import single_threaded_kernels
     from tqdm import tqdm
-
-    from generative import CarefulnessClassifier, Sampler
-    from generative.style_judge import StyleJudge
-    from planning.validation import check_repetitions
-    from service import experiment
-    from service.resources import single_threaded_kernels
 
     repetitions = check_repetitions(args.repetitions)
     single_threaded_kernels()  # the service's kernels: the same profiles for a seed
@@ -50,7 +49,7 @@ def run_experiment(args: argparse.Namespace) -> int:
     named = experiment.profiles(sampler, args.seed)
     unknown = sorted(set(args.profiles or ()) - set(named))
     if unknown:
-        from planning.errors import InvalidArgument
+        from gesto.planning.errors import InvalidArgument
 
         raise InvalidArgument(f"unknown profile {unknown[0]!r}; known: {', '.join(named)}")
     modes = tuple(dict.fromkeys(args.modes))
@@ -71,8 +70,8 @@ def check_names(args: argparse.Namespace) -> None:
     """``args.robots`` ("panda,ur5e" and "panda ur5e" alike) and ``args.planes`` as the robots
     name them, in any case, from the spec files alone; ``UnknownRobot`` or ``UnknownPlane``
     suggesting the closest names otherwise."""
-    from robots.registry import robot_name
-    from service.commands.plan import plane_name
+    from gesto.robots.registry import robot_name
+    from gesto.service.commands.plan import plane_name
 
     if args.robots:
         args.robots = [robot_name(n) for arg in args.robots for n in arg.split(",") if n]

@@ -129,11 +129,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _dataset(args: argparse.Namespace) -> int:
-    from generative.dataset import load_dataset, write_dataset
-    from generative.synthesize import dataset_comments, synthesize_dataset
+    from gesto.generative.dataset import load_dataset, write_dataset
+    from gesto.generative.synthesize import dataset_comments, synthesize_dataset
 
     if args.from_recordings is not None:
-        from generative.recordings import load_recordings, recording_comments
+        from gesto.generative.recordings import load_recordings, recording_comments
 
         recorded = load_recordings(args.from_recordings)
         print(recorded.report.summary())
@@ -148,9 +148,9 @@ def _dataset(args: argparse.Namespace) -> int:
 
 
 def _train(args: argparse.Namespace) -> int:
-    from generative.checkpoint import save_checkpoint
-    from generative.recipes import train_family
-    from generative.recordings import load_any
+    from gesto.generative.checkpoint import save_checkpoint
+    from gesto.generative.recipes import train_family
+    from gesto.generative.recordings import load_any
 
     overrides = {"seed": args.seed, "batch_size": args.batch_size, "threads": args.threads}
     if args.model == "flow":
@@ -180,9 +180,9 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _sample(args: argparse.Namespace) -> int:
-    from generative.errors import UnknownStyle
-    from generative.profile import check_carefulness
-    from generative.sample import Sampler, check_count, check_seed
+    from gesto.generative.errors import UnknownStyle
+    from gesto.generative.profile import check_carefulness
+    from gesto.generative.sample import Sampler, check_count, check_seed
 
     if args.style is None and args.carefulness is None:
         raise UnknownStyle("give --style careful|not_careful or --carefulness C")
@@ -191,7 +191,7 @@ def _sample(args: argparse.Namespace) -> int:
     check_seed(args.seed)
     if args.carefulness is not None:
         check_carefulness(args.carefulness)
-    from service.resources import single_threaded_kernels
+    from gesto.service.resources import single_threaded_kernels
 
     single_threaded_kernels()  # the service's kernels: the same profiles for a seed
     sampler = Sampler.load(args.checkpoint)
@@ -221,9 +221,9 @@ def _sample(args: argparse.Namespace) -> int:
 def _evaluate(args: argparse.Namespace) -> int:
     import time
 
-    from generative import evaluate
-    from generative.judges import JudgeConfig
-    from generative.sample import Sampler
+    from gesto.generative import evaluate
+    from gesto.generative.judges import JudgeConfig
+    from gesto.generative.sample import Sampler
 
     started = time.perf_counter()
     seeds = range(1 if args.quick else args.judge_seeds)

@@ -112,10 +112,10 @@ def run_plan(args: argparse.Namespace) -> int:
     if args.plot is not None:
         check_figure_path(args.plot)  # a suffix no format has is refused before any planning
     if args.bag is not None:
-        from service.bags import check_path
+        from gesto.service.bags import check_path
 
         check_path(args.bag)  # a wrong suffix or folder is refused before any planning
-    from service import pipeline
+    from gesto.service import pipeline
 
     request, source = pipeline_request(args)
     context = LocalContext()
@@ -127,8 +127,8 @@ def run_plan(args: argparse.Namespace) -> int:
         return 2
     result = outcome.plan
     if args.plot is not None:
-        from planning.errors import InvalidArgument
-        from planning.figures import plot_speeds
+        from gesto.planning.errors import InvalidArgument
+        from gesto.planning.figures import plot_speeds
 
         try:
             plot_speeds(result, args.plot)
@@ -136,12 +136,12 @@ def run_plan(args: argparse.Namespace) -> int:
             raise InvalidArgument(f"cannot write the figure to {args.plot}: "
                                   f"{error.strerror or error}") from None
     if args.bag is not None:
-        from service import bags
+        from gesto.service import bags
 
         bags.write_bag(args.bag, bags.plan_trajectory(result, outcome.frame),
                        bags.plan_states(result))
     if args.json:
-        from service.document import document
+        from gesto.service.document import document
 
         print(document(outcome).model_dump_json(indent=1))  # the HTTP answer's document
     else:
@@ -156,7 +156,7 @@ def run_plan(args: argparse.Namespace) -> int:
 def pipeline_request(args: argparse.Namespace):
     """The command line as ``service.pipeline``'s request, and where its profile comes from
     (for the summary)."""
-    from service import pipeline
+    from gesto.service import pipeline
 
     if args.profile is not None:
         given = read_profile(args.profile)
@@ -198,7 +198,7 @@ class LocalContext:
     limits = None  # set in __init__: the pipeline's Limits, none in effect
 
     def __init__(self) -> None:
-        from service.pipeline import Limits
+        from gesto.service.pipeline import Limits
 
         self.limits = Limits(max_duration=float("inf"), max_answer_bytes=2**62)
         self._sampler = self._classifier = self._judges = None
@@ -206,8 +206,8 @@ class LocalContext:
     @property
     def sampler(self):
         if self._sampler is None:
-            from generative import CheckpointNotFound, Sampler
-            from service.resources import single_threaded_kernels
+            from gesto.generative import CheckpointNotFound, Sampler
+            from gesto.service.resources import single_threaded_kernels
 
             single_threaded_kernels()
             try:
@@ -220,7 +220,7 @@ class LocalContext:
     @property
     def classifier(self):
         if self._classifier is None:
-            from generative import CarefulnessClassifier
+            from gesto.generative import CarefulnessClassifier
 
             self._classifier = CarefulnessClassifier.load()
         return self._classifier
@@ -228,15 +228,15 @@ class LocalContext:
     @property
     def judges(self):
         if self._judges is None:
-            from generative.style_judge import StyleJudge
-            from service.resources import unreadable_as_nan
+            from gesto.generative.style_judge import StyleJudge
+            from gesto.service.resources import unreadable_as_nan
 
             self._judges = (unreadable_as_nan(self.classifier.predict_proba),
                             unreadable_as_nan(StyleJudge.shipped().predict_proba))
         return self._judges
 
     def robot(self, name: str):
-        from robots import get_robot
+        from gesto.robots import get_robot
 
         return get_robot(name)
 
@@ -245,7 +245,7 @@ def check_names(args: argparse.Namespace) -> None:
     """``args.robot`` and ``args.plane`` as the robots name them (``Baxter``: ``baxter``,
     ``FRONTAL``: ``frontal``), read from the spec files alone so that a typo costs no model
     loading; ``UnknownRobot`` or ``UnknownPlane`` suggesting the closest names otherwise."""
-    from robots.registry import robot_name
+    from gesto.robots.registry import robot_name
 
     args.robot = robot_name(args.robot)
     if args.plane is not None:
@@ -255,9 +255,9 @@ def check_names(args: argparse.Namespace) -> None:
 def plane_name(robot: str, plane: str) -> str:
     """``plane`` as the specs name it, ignoring case; ``UnknownPlane`` suggesting the closest
     names otherwise. Every robot's spec defines the same three planes (``robots.spec``)."""
-    from robots.errors import UnknownPlane
-    from robots.registry import lookup_name
-    from robots.spec import PLANE_NAMES
+    from gesto.robots.errors import UnknownPlane
+    from gesto.robots.registry import lookup_name
+    from gesto.robots.spec import PLANE_NAMES
 
     found = lookup_name(plane, PLANE_NAMES)
     if found is None:
@@ -269,8 +269,8 @@ def check_figure_path(path: Path) -> str:
     """The figure format ``path``'s suffix names (``planning.figures.figure_format``), and
     ``InvalidArgument`` when no file can be written there (a folder, or no folder to hold it):
     checked before any planning, as a bag's path is."""
-    from planning.figures import figure_format
-    from service.errors import check_writable
+    from gesto.planning.figures import figure_format
+    from gesto.service.errors import check_writable
 
     file_format = figure_format(path)
     check_writable(path, "the figure")
@@ -318,7 +318,7 @@ def _joints(text: str) -> dict[str, float]:
 
 def read_points(path: Path) -> list[list[float]]:
     """Waypoints from a JSON list of [x, y, z] or a CSV of x,y,z lines (``#`` comments)."""
-    from planning.errors import InvalidArgument
+    from gesto.planning.errors import InvalidArgument
 
     try:
         text = path.read_text()
@@ -337,8 +337,8 @@ def read_points(path: Path) -> list[list[float]]:
 def read_profile(path: Path) -> FileProfile:
     """A profile from a JSON or CSV file (module docstring); ``InvalidArgument`` naming the
     file and the problem otherwise."""
-    from planning.errors import InvalidArgument
-    from planning.profile import check_profile
+    from gesto.planning.errors import InvalidArgument
+    from gesto.planning.profile import check_profile
 
     try:
         text = Path(path).read_text(encoding="utf-8")
@@ -362,8 +362,8 @@ def read_profile(path: Path) -> FileProfile:
 
 
 def _read_csv(text: str, path: Path) -> tuple[float, np.ndarray]:
-    from planning.errors import InvalidArgument
-    from planning.profile import check_profile
+    from gesto.planning.errors import InvalidArgument
+    from gesto.planning.profile import check_profile
 
     rows = []
     for number, row in enumerate(csv.reader(io.StringIO(text)), start=1):

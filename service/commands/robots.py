@@ -34,7 +34,7 @@ def register(subparsers) -> None:
 
 
 def controller_info(controller) -> dict:
-    from robots.controllers.icub import execution_time
+    from gesto.robots.controllers.icub import execution_time
 
     effective = None
     if controller.trajectory_time is not None:
@@ -91,7 +91,7 @@ def hand_pose(robot, q) -> dict:
 
 
 def reach_info(robot) -> dict:
-    from planning.goals import reach, reach_box
+    from gesto.planning.goals import reach, reach_box
 
     lower, upper = reach_box(robot)
     center, radius = reach(robot)
@@ -130,8 +130,7 @@ def _text(info: dict) -> str:
 def run_robots(args: argparse.Namespace) -> int:
     import sys
 
-    import robots
-
+    from gesto import robots
     infos = [describe(robots.get_robot(name)) for name in robots.list_robots()]
     for problem in robots.spec_problems():
         print(f"gesto robots: left out {problem}", file=sys.stderr)
@@ -146,7 +145,7 @@ def run_check(args: argparse.Namespace) -> int:
     """Exit 0 when every spec passes, 2 (with each problem on stderr) otherwise."""
     import sys
 
-    from service.robot_check import check_spec_file
+    from gesto.service.robot_check import check_spec_file
 
     failed = False
     for path in args.specs:
@@ -159,8 +158,9 @@ def run_check(args: argparse.Namespace) -> int:
 
 
 def _robot_from(name_or_file: str):
-    import robots
-    from robots.spec import load_spec
+    from gesto.robots.spec import load_spec
+
+    from gesto import robots
 
     if name_or_file.endswith((".yaml", ".yml")):
         return robots.Robot(load_spec(name_or_file, Path(name_or_file).parent))
@@ -169,15 +169,15 @@ def _robot_from(name_or_file: str):
 
 def run_reach(args: argparse.Namespace) -> int:
     if not args.robot.endswith((".yaml", ".yml")):
-        from robots.registry import robot_name
+        from gesto.robots.registry import robot_name
 
         args.robot = robot_name(args.robot)  # a misspelt name is refused before any import
     import dataclasses
 
+    from gesto.planning.workspace import evaluate, plane_reach, refine, search_start
     from tqdm import tqdm
 
-    import robots
-    from planning.workspace import evaluate, plane_reach, refine, search_start
+    from gesto import robots
 
     robot = _robot_from(args.robot)
     if args.samples > 0:

@@ -24,9 +24,8 @@ def run_serve(args: argparse.Namespace) -> int:
     import os
 
     import uvicorn
-
-    from service.protocol import GestoH11Protocol
-    from service.settings import Settings
+    from gesto.service.protocol import GestoH11Protocol
+    from gesto.service.settings import Settings
 
     overrides = {k: v for k, v in (("host", args.host), ("port", args.port),
                                    ("workers", args.workers)) if v is not None}
@@ -43,7 +42,7 @@ def run_serve(args: argparse.Namespace) -> int:
     else:
         created = None
     try:
-        uvicorn.run("service.app:create_app", factory=True, host=settings.host,
+        uvicorn.run("gesto.service.app:create_app", factory=True, host=settings.host,
                     port=settings.port, workers=settings.workers, log_level=settings.log_level,
                     access_log=False, limit_concurrency=settings.max_connections,
                     timeout_keep_alive=settings.keep_alive, http=GestoH11Protocol)
@@ -56,7 +55,7 @@ def run_serve(args: argparse.Namespace) -> int:
 
 
 def openapi_text() -> str:
-    from service.app import create_app
+    from gesto.service.app import create_app
 
     return json.dumps(create_app().openapi(), indent=2, sort_keys=True) + "\n"
 

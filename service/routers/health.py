@@ -6,10 +6,9 @@ from typing import Annotated
 
 from fastapi import APIRouter, Depends
 from fastapi.responses import JSONResponse
-
-from service.dependencies import get_loader
-from service.resources import Loader
-from service.schemas import Health, Readiness, SpecProblemInfo
+from gesto.service.dependencies import get_loader
+from gesto.service.resources import Loader
+from gesto.service.schemas import Health, Readiness, SpecProblemInfo
 
 router = APIRouter(tags=["health"])
 

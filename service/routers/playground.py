@@ -17,10 +17,9 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
+from gesto.service.dependencies import Ready
+from gesto.service.problems import ProblemError
 from pydantic import BaseModel, ConfigDict, Field
-
-from service.dependencies import Ready
-from service.problems import ProblemError
 
 PAGE_DIR = Path(__file__).parents[1] / "playground"
 ASSETS = {"playground.js": "text/javascript; charset=utf-8",

@@ -5,10 +5,9 @@ from __future__ import annotations
 import time
 
 from fastapi import APIRouter, Request
-
-from service.dependencies import Ready, compute
-from service.observability import observe_stages
-from service.schemas import Profile, ProfileList, ProfileRequest, problem_responses
+from gesto.service.dependencies import Ready, compute
+from gesto.service.observability import observe_stages
+from gesto.service.schemas import Profile, ProfileList, ProfileRequest, problem_responses
 
 router = APIRouter(prefix="/v1/profiles", tags=["profiles"])
 

@@ -5,10 +5,9 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, Path
-
-from service.commands.robots import describe
-from service.dependencies import Ready
-from service.schemas import (
+from gesto.service.commands.robots import describe
+from gesto.service.dependencies import Ready
+from gesto.service.schemas import (
     NAME_LENGTH,
     ForwardKinematicsRequest,
     HandPose,
@@ -46,8 +45,8 @@ def forward_kinematics(name: Annotated[str, Path(max_length=NAME_LENGTH)],
                        body: ForwardKinematicsRequest, resources: Ready) -> HandPose:
     """Where the hand is at the joint positions ``start`` (the same object a trajectory
     request's ``start`` takes): position and rotation in the base frame."""
-    from planning.goals import check_start
-    from service.commands.robots import hand_pose
+    from gesto.planning.goals import check_start
+    from gesto.service.commands.robots import hand_pose
 
     robot = resources.robot(name)
     return HandPose(**hand_pose(robot, check_start(robot, body.start)))

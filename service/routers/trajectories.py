@@ -8,17 +8,14 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import Response
-from pydantic import ValidationError
-
-import robots
-from robots import cancellation
-from service import pipeline
-from service.dependencies import Ready, compute
-from service.document import document
-from service.errors import domain_error_types
-from service.observability import observe_stages
-from service.problems import ProblemError, domain_problem, problem_body, refusal_problem
-from service.schemas import (
+from gesto.robots import cancellation
+from gesto.service import pipeline
+from gesto.service.dependencies import Ready, compute
+from gesto.service.document import document
+from gesto.service.errors import domain_error_types
+from gesto.service.observability import observe_stages
+from gesto.service.problems import ProblemError, domain_problem, problem_body, refusal_problem
+from gesto.service.schemas import (
     BagStorage,
     BatchItem,
     BatchRequest,
@@ -29,6 +26,9 @@ from service.schemas import (
     TrajectoryResponse,
     problem_responses,
 )
+from pydantic import ValidationError
+
+from gesto import robots
 
 router = APIRouter(prefix="/v1/trajectories", tags=["trajectories"])
 
@@ -138,7 +138,7 @@ def _png_media_type(accept: str) -> str:
 
 
 def _plot(resources, request: TrajectoryRequest) -> bytes:
-    from planning.figures import plot_speeds
+    from gesto.planning.figures import plot_speeds
 
     outcome = pipeline.run(resources, request.pipeline_request())
     observe_stages(outcome.timings)
@@ -192,7 +192,7 @@ async def get_trajectory_bag(query: Annotated[TrajectoryBagQuery, Query()], reso
 
 async def _bag_response(http: Request, resources, request: TrajectoryRequest,
                         storage: str) -> Response:
-    from service import bags
+    from gesto.service import bags
 
     content = await compute(http, resources, _bag, resources, request, storage)
     name = bags.filename(request, storage)
@@ -201,7 +201,7 @@ async def _bag_response(http: Request, resources, request: TrajectoryRequest,
 
 
 def _bag(resources, request: TrajectoryRequest, storage: str) -> bytes:
-    from service import bags
+    from gesto.service import bags
 
     outcome = pipeline.run(resources, request.pipeline_request())
     observe_stages(outcome.timings)

@@ -30,11 +30,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from gesto.generative.features import crossing_span
+from gesto.generative.recordings import ANNOTATION, COLUMNS, load_annotation
+from gesto.generative.synthesize import SynthesisConfig
 from scipy.special import ndtr
-
-from generative.features import crossing_span
-from generative.recordings import ANNOTATION, COLUMNS, load_annotation
-from generative.synthesize import SynthesisConfig
 
 PARTICIPANTS = ("P01", "P02", "P03")
 TRIALS = (1, 2, *range(17, 25))

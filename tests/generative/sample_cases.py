@@ -20,15 +20,12 @@ is 60 times the first and 590 times under the second.
 from __future__ import annotations
 
 import hashlib
-import sys
 from pathlib import Path
 
 import numpy as np
 
 # The repository first (its packages, not tests/' folders of the same names), then tests/.
-sys.path.insert(0, str(Path(__file__).parents[1]))
-sys.path.insert(0, str(Path(__file__).parents[2]))
-from stored_outputs import command, compare, save
+from tests.stored_outputs import command, compare, save
 
 SPEED_TOLERANCE = 1e-5  # [m/s]
 FIXTURE = Path(__file__).parents[1] / "fixtures" / "samples.npz"
@@ -41,13 +38,13 @@ def key(case) -> str:
 
 
 def checkpoint_digest() -> str:
-    from generative.checkpoint import DEFAULT_CHECKPOINT
+    from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
 
     return hashlib.sha256(Path(DEFAULT_CHECKPOINT).read_bytes()).hexdigest()
 
 
 def run(case, sampler=None) -> tuple[np.ndarray, np.ndarray]:
-    from generative import Sampler
+    from gesto.generative import Sampler
 
     return (sampler or Sampler.load()).sample_arrays(*case)
 
@@ -62,8 +59,8 @@ def check(case, now: tuple[np.ndarray, np.ndarray], stored) -> None:
 
 def with_guidance(guidance: float):
     """The shipped sampler with another guidance weight: a change of sampling on purpose."""
-    from generative import Sampler
-    from generative.checkpoint import DEFAULT_CHECKPOINT, load_checkpoint
+    from gesto.generative import Sampler
+    from gesto.generative.checkpoint import DEFAULT_CHECKPOINT, load_checkpoint
 
     checkpoint = load_checkpoint(DEFAULT_CHECKPOINT)
     checkpoint["model_config"] = {**checkpoint["model_config"], "guidance": guidance}

@@ -7,12 +7,11 @@ import copy
 
 import numpy as np
 import pytest
-
-from generative import InvalidCheckpoint, InvalidDataset, Sampler
-from generative.amplitude import AmplitudeCalibration, PeakModel, fit_calibration
-from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint, save_checkpoint
-from generative.dataset import Dataset, load_dataset
-from generative.flow_train import recalibrate
+from gesto.generative import InvalidCheckpoint, InvalidDataset, Sampler
+from gesto.generative.amplitude import AmplitudeCalibration, PeakModel, fit_calibration
+from gesto.generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint, save_checkpoint
+from gesto.generative.dataset import Dataset, load_dataset
+from gesto.generative.flow_train import recalibrate
 
 TRUE = PeakModel(intercept=-0.3, slope=-0.45, log_scale=-1.35, log_scale_slope=-0.7)
 OTHER = PeakModel(intercept=-0.2, slope=-0.6, log_scale=-1.2, log_scale_slope=0.1)
@@ -105,7 +104,7 @@ def test_a_refit_reproduces_the_calibration_stored_in_the_shipped_checkpoint(shi
 
 def test_a_refit_on_other_draws_is_told_from_the_stored_calibration(shipped, dataset,
                                                                      monkeypatch):
-    from generative import amplitude
+    from gesto.generative import amplitude
 
     monkeypatch.setattr(amplitude.fit_calibration, "__defaults__",
                         (amplitude.CALIBRATION_DRAWS, amplitude.CALIBRATION_SEED - 1))
@@ -190,9 +189,8 @@ def test_fit_calibration_fits_each_style_from_its_own_draws():
 
 
 def test_the_peak_law_figure_is_a_png_another_library_reads(tmp_path):
+    from gesto.generative import figures
     from matplotlib.image import imread
-
-    from generative import figures
 
     real = {style: _draw(TRUE, 200, seed=10) for style in ("not_careful", "careful")}
     draws = {"model": {style: _draw(OTHER, 300, seed=11) for style in real}}

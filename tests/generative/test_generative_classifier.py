@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from generative import CarefulnessClassifier, InvalidProfile
-from generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint
-from generative.classifier import FEATURES, batch_features, features, fit_classifier
-from generative.dataset import load_dataset
+from gesto.generative import CarefulnessClassifier, InvalidProfile
+from gesto.generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint
+from gesto.generative.classifier import FEATURES, batch_features, features, fit_classifier
+from gesto.generative.dataset import load_dataset
 
 
 @pytest.fixture(scope="module")

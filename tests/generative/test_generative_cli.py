@@ -7,10 +7,9 @@ import json
 
 import numpy as np
 import pytest
-
-from generative import Sampler
-from generative.dataset import load_dataset, write_dataset
-from service.cli import main
+from gesto.generative import Sampler
+from gesto.generative.dataset import load_dataset, write_dataset
+from gesto.service.cli import main
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +51,7 @@ def test_sample_gives_the_services_profile_at_any_thread_count():
 
     env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS")}
     argv = ["sample", "--style", "not_careful", "-n", "1", "--seed", "2", "--json"]
-    done = subprocess.run([sys.executable, "-m", "service.cli", *argv], env=env, check=True,
+    done = subprocess.run([sys.executable, "-m", "gesto.service.cli", *argv], env=env, check=True,
                           capture_output=True, text=True, cwd=Path(__file__).parents[2])
     listed = json.loads(done.stdout)["profiles"][0]
     # This session runs one thread (tests/conftest.py), as the service does.

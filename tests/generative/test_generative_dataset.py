@@ -6,10 +6,9 @@ import gzip
 
 import numpy as np
 import pytest
-
-from generative.dataset import DEFAULT_DATASET, Movement, load_dataset, write_dataset
-from generative.errors import InvalidDataset
-from generative.synthesize import COUNTS, synthesize_dataset
+from gesto.generative.dataset import DEFAULT_DATASET, Movement, load_dataset, write_dataset
+from gesto.generative.errors import InvalidDataset
+from gesto.generative.synthesize import COUNTS, synthesize_dataset
 
 HEADER = "movement_id,participant,style,weight,time,speed"
 
@@ -69,7 +68,7 @@ def test_synthesizer_is_seeded():
 
 
 def test_shipped_file_is_what_the_seeded_command_writes(tmp_path, shipped):
-    from generative.synthesize import dataset_comments
+    from gesto.generative.synthesize import dataset_comments
 
     path = tmp_path / "again.csv.gz"
     write_dataset(path, synthesize_dataset(0), dataset_comments(0))

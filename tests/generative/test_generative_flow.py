@@ -8,11 +8,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import torch
-
-from generative import InvalidCheckpoint, InvalidDataset, Sampler
-from generative.checkpoint import load_checkpoint, save_checkpoint
-from generative.dataset import load_dataset
-from generative.flow_model import (
+from gesto.generative import InvalidCheckpoint, InvalidDataset, Sampler
+from gesto.generative.checkpoint import load_checkpoint, save_checkpoint
+from gesto.generative.dataset import load_dataset
+from gesto.generative.flow_model import (
     FlowConfig,
     FlowNormalization,
     LengthModel,
@@ -22,8 +21,8 @@ from generative.flow_model import (
     guided,
     init_weights,
 )
-from generative.flow_train import FlowTrainConfig, train_flow
-from generative.splits import split_dataset
+from gesto.generative.flow_train import FlowTrainConfig, train_flow
+from gesto.generative.splits import split_dataset
 
 TINY_MODEL = FlowConfig(hidden=32, layers=2, label=4, ode_steps=4)
 TINY_TRAINING = FlowTrainConfig(steps=300, batch_size=32, validate_every=100, seed=3)

@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-
-from generative import judges as J
-from generative.baselines import minimum_jerk
+from gesto.generative import judges as J
+from gesto.generative.baselines import minimum_jerk
 
 DT = 1 / 22
 TINY = J.JudgeConfig(

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import torch
-
-from generative.model import (
+from gesto.generative.model import (
     ModelConfig,
     Networks,
     StyleCritic,
@@ -12,7 +11,7 @@ from generative.model import (
     draw_noise,
     noise_from_latent,
 )
-from generative.train import (
+from gesto.generative.train import (
     adversarial_loss,
     autoencoder_loss,
     discriminator_loss,

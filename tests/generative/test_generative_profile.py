@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from generative import InvalidCarefulness, InvalidProfile, SpeedProfile, UnknownStyle
-from generative.features import resample, rest_to_rest, shape_on_unit_time, summary
+from gesto.generative import InvalidCarefulness, InvalidProfile, SpeedProfile, UnknownStyle
+from gesto.generative.features import resample, rest_to_rest, shape_on_unit_time, summary
 
 
 def test_speed_profile_is_frozen_read_only_and_a_copy():

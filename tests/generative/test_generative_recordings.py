@@ -6,11 +6,9 @@ import shutil
 
 import numpy as np
 import pytest
-from recording_fixture import write_fixture
-
-from generative.dataset import Dataset, load_dataset, write_dataset
-from generative.errors import InvalidDataset
-from generative.recordings import (
+from gesto.generative.dataset import Dataset, load_dataset, write_dataset
+from gesto.generative.errors import InvalidDataset
+from gesto.generative.recordings import (
     ANNOTATION,
     DT,
     RecordingsDataset,
@@ -23,7 +21,9 @@ from generative.recordings import (
     transport_segment,
     trial_numbers,
 )
-from service.cli import main
+from gesto.service.cli import main
+
+from tests.generative.recording_fixture import write_fixture
 
 
 @pytest.fixture(scope="module")

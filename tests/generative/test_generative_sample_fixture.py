@@ -5,7 +5,16 @@ the tolerance)."""
 
 import numpy as np
 import pytest
-from sample_cases import CASES, FIXTURE, check, checkpoint_digest, key, run, with_guidance
+
+from tests.generative.sample_cases import (
+    CASES,
+    FIXTURE,
+    check,
+    checkpoint_digest,
+    key,
+    run,
+    with_guidance,
+)
 
 STORED = np.load(FIXTURE)
 

@@ -5,13 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-
-from generative import CheckpointNotFound, InvalidCheckpoint, InvalidDataset, Sampler
-from generative.checkpoint import load_checkpoint, save_checkpoint
-from generative.dataset import load_dataset
-from generative.model import ModelConfig
-from generative.splits import split_dataset
-from generative.train import TrainConfig, train
+from gesto.generative import CheckpointNotFound, InvalidCheckpoint, InvalidDataset, Sampler
+from gesto.generative.checkpoint import load_checkpoint, save_checkpoint
+from gesto.generative.dataset import load_dataset
+from gesto.generative.model import ModelConfig
+from gesto.generative.splits import split_dataset
+from gesto.generative.train import TrainConfig, train
 
 TINY_MODEL = ModelConfig(hidden=16, embedding=4, noise=4, label=2, generator_hidden=None)
 TINY_TRAINING = TrainConfig(ae_epochs=40, gan_epochs=12, batch_size=16, seed=3)

@@ -12,12 +12,10 @@ import time
 
 import numpy as np
 import pytest
-from scipy.signal import savgol_filter
-
-from generative import InvalidProfile, UnknownStyle
-from generative.classifier import FEATURES as CLASSIFIER_FEATURES
-from generative.errors import InvalidDataset
-from generative.style_judge import (
+from gesto.generative import InvalidProfile, UnknownStyle
+from gesto.generative.classifier import FEATURES as CLASSIFIER_FEATURES
+from gesto.generative.errors import InvalidDataset
+from gesto.generative.style_judge import (
     FEATURES,
     StyleJudge,
     derivative,
@@ -25,6 +23,7 @@ from generative.style_judge import (
     feature_matrix,
     human_split,
 )
+from scipy.signal import savgol_filter
 
 DT = 1 / 22
 

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import pytest
-from planning_cases import PLANES, ROBOTS, Case, case_for
+
+from tests.planning.planning_cases import PLANES, ROBOTS, Case, case_for
 
 
 @pytest.fixture(params=[(r, p) for r in ROBOTS for p in PLANES],

@@ -32,17 +32,13 @@ written.
 from __future__ import annotations
 
 import contextlib
-import sys
 from pathlib import Path
 
 import numpy as np
 
 # The repository first (its packages, not tests/' folders of the same names), then tests/.
-sys.path.insert(0, str(Path(__file__).parent))
-sys.path.insert(0, str(Path(__file__).parents[1]))
-sys.path.insert(0, str(Path(__file__).parents[2]))
-from planning_cases import lognormal, minimum_jerk
-from stored_outputs import command, compare, save
+from tests.planning.planning_cases import lognormal, minimum_jerk
+from tests.stored_outputs import command, compare, save
 
 FIXTURE = Path(__file__).parents[1] / "fixtures" / "hot_path.npz"
 # (robot, goal, profile, mode): every robot, both styles' shapes, plane and target goals, and
@@ -74,8 +70,9 @@ def profile(name: str):
 
 def run(case) -> dict[str, np.ndarray]:
     """The plan of one case, validated with two perturbed repetitions: what is stored."""
-    import robots
-    from planning import plan
+    from gesto.planning import plan
+
+    from gesto import robots
 
     robot, goal, shape, mode = case
     arm = robots.get_robot(robot)
@@ -113,8 +110,7 @@ def check(case, now: dict[str, np.ndarray], stored) -> None:
 def one_gain_changed(factor: float = 1.01):
     """The first joint's servo (kp and kv) ``factor`` times its spec's, on every robot: a
     change of the simulated controller that the plan does not see."""
-    import robots.simulation as simulation
-
+    import gesto.robots.simulation as simulation
     original = simulation._perturbed
 
     def perturbed(nominal, p, model):
@@ -133,7 +129,7 @@ def one_gain_changed(factor: float = 1.01):
 @contextlib.contextmanager
 def grid_spacing(step: float = 0.011):
     """The IK along the path on a grid of ``step`` [m] instead of the paper's 1 cm."""
-    from planning import ik
+    from gesto.planning import ik
 
     defaults = ik.joint_path.__defaults__
     ik.joint_path.__defaults__ = (ik.IKOptions(grid_step=step), *defaults[1:])

@@ -8,11 +8,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from gesto.planning import cartesian_path, joint_path, rescale, retime
+from gesto.planning.errors import InfeasibleProfile
+from gesto.planning.retiming.parametrization import parametrize
 
-import robots
-from planning import cartesian_path, joint_path, rescale, retime
-from planning.errors import InfeasibleProfile
-from planning.retiming.parametrization import parametrize
+from gesto import robots
 
 ROBOTS = tuple(robots.list_robots())  # every shipped robot
 PLANES = ("frontal", "sagittal", "oblique")
@@ -94,7 +94,7 @@ def check_jerk_slowdown(case, result) -> None:
     """On a robot with jerk limits, a retiming slowed for them (``planning.retiming.jerk``)
     has a command stream within its limits, and is slowed as little as the search's
     resolution allows: 1% (one scan step) less slow-down breaks a limit."""
-    from planning.retiming.jerk import stream_usage
+    from gesto.planning.retiming.jerk import stream_usage
 
     assert result.jerk_scale > 1.0
     rate = result.trajectory.control_rate

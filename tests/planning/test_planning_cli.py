@@ -6,11 +6,11 @@ import json
 
 import numpy as np
 import pytest
-from planning_cases import lognormal, minimum_jerk
+from gesto.service.cli import main
+from gesto.service.commands import plan as command
 
-import planning
-from service.cli import main
-from service.commands import plan as command
+from gesto import planning
+from tests.planning.planning_cases import lognormal, minimum_jerk
 
 
 def _json_file(tmp_path, profile, name="profile.json"):
@@ -179,7 +179,7 @@ def test_the_cli_modes_are_the_planner_modes():
 @pytest.fixture(scope="module")
 def sampler():
     try:
-        from generative import Sampler
+        from gesto.generative import Sampler
 
         return Sampler.load()
     except Exception as error:  # not there yet: another engineer's part, landing separately
@@ -201,9 +201,9 @@ def test_sampled_from_the_generative_model(sampler, capsys, style):
 
 
 def test_without_the_generative_model_it_says_to_pass_a_profile(capsys, monkeypatch, tmp_path):
-    import generative.sample
+    from gesto.generative import sample
 
-    monkeypatch.setattr(generative.sample, "DEFAULT_CHECKPOINT", tmp_path / "missing.pt")
+    monkeypatch.setattr(sample, "DEFAULT_CHECKPOINT", tmp_path / "missing.pt")
     assert main(["plan", "--style", "careful"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("gesto plan: the generative model")
@@ -229,8 +229,7 @@ def test_legible_mode_says_how_the_style_reads(sampler, capsys):
 
 
 def test_a_target_and_waypoints_from_a_given_start(tmp_path, capsys):
-    import robots
-
+    from gesto import robots
     robot = robots.get_robot("icub")
     q0 = np.asarray(robot.start_configuration) + 0.01
     start = ",".join(f"{n}={float(v)!r}" for n, v in zip(robot.joint_names, q0, strict=True))

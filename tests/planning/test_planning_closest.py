@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from planning_cases import lognormal, minimum_jerk
+from gesto.planning.retiming import build_closest, solve_closest
+from gesto.planning.retiming.constraints import AccelerationLimit, VelocityLimit
+from gesto.planning.retiming.grid import build_grid
+from gesto.planning.retiming.parametrization import parametrize
+from gesto.planning.retiming.time_optimal import time_optimal
 
-from planning.retiming import build_closest, solve_closest
-from planning.retiming.constraints import AccelerationLimit, VelocityLimit
-from planning.retiming.grid import build_grid
-from planning.retiming.parametrization import parametrize
-from planning.retiming.time_optimal import time_optimal
+from tests.planning.planning_cases import lognormal, minimum_jerk
 
 
 def _problem(case, profile, weight):

@@ -14,16 +14,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from gesto.planning import joint_path, retime
+from gesto.planning.cartesian import line_to
+from gesto.planning.profile import rescale
+from gesto.planning.retiming import build_grid, dense_usage, modes, parametrize
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from planning_cases import PLANES, ROBOTS, Case, case_for
-from test_planning_edges import check_plan
 
-import robots
-from planning import joint_path, retime
-from planning.cartesian import line_to
-from planning.profile import rescale
-from planning.retiming import build_grid, dense_usage, modes, parametrize
+from gesto import robots
+from tests.planning.planning_cases import PLANES, ROBOTS, Case, case_for
+from tests.planning.test_planning_edges import check_plan
 
 STRETCHED = {
     "baxter-NC1": ("baxter", "not_careful", 0,
@@ -58,7 +58,7 @@ STRETCHED = {
 
 def _case(key: str):
     """The target path's ``Case`` and the experiment's profile (seed 0) it was timed with."""
-    from generative import Sampler
+    from gesto.generative import Sampler
 
     name, style, index, start, direction = STRETCHED[key]
     robot = robots.get_robot(name)
@@ -91,7 +91,7 @@ def test_the_tightening_holds_only_the_nodes_around_an_overshoot(key):
     answer is TOPP-RA's under those per-node limits (an independent toppra set-up), shorter
     than holding every node to the lowest of them (which the tightening did until
     2026-12-18), and within the limits everywhere without a stretch."""
-    from test_planning_retime import _toppra
+    from tests.planning.test_planning_retime import _toppra
 
     case, profile = _case(key)
     assert check_plan(case, profile, "closest").stretch == 1.0
@@ -182,7 +182,7 @@ def test_the_jerk_penalised_qp_tightens_the_same_way(key):
     from the same per-node held grid, so it too ends within every limit, at every instant and
     by its trajectory's own finite differences, with only the nodes around an overshoot held
     lower."""
-    from test_planning_retime import assert_within_limits
+    from tests.planning.test_planning_retime import assert_within_limits
 
     case, profile = _case(key)
     result = retime(case.joints, rescale(profile, case.path.length), "closest",

@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from gesto.planning import RetimeStatus, retime
+from gesto.planning.errors import InfeasibleProfile
+from gesto.planning.profile import MAX_PLANNED_SAMPLES
+from gesto.planning.retiming import MODES, TRAJECTORY_TOLERANCE, closest, dense_usage
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from planning_cases import ROBOTS, Profile, case_for, check_jerk_slowdown
 
-from planning import RetimeStatus, retime
-from planning.errors import InfeasibleProfile
-from planning.profile import MAX_PLANNED_SAMPLES
-from planning.retiming import MODES, TRAJECTORY_TOLERANCE, closest, dense_usage
+from tests.planning.planning_cases import ROBOTS, Profile, case_for, check_jerk_slowdown
 
 
 def bell(duration: float, dt: float, peak: float = 1.0) -> np.ndarray:
@@ -32,7 +32,7 @@ def humps(count: int, duration: float = 3.0, dt: float = 0.01) -> np.ndarray:
 
 
 def sampled(style: str, seed: int) -> Profile:
-    from generative.sample import Sampler
+    from gesto.generative.sample import Sampler
 
     profile = Sampler.load().sample(style, 1, seed)[0]
     return Profile(dt=profile.dt, speed=np.asarray(profile.speed))
@@ -113,9 +113,9 @@ def check_plan(case, profile, mode: str, control_rate: float = 100.0):
 def _jerk_use(case, desired, control_rate: float = 100.0) -> float:
     """The worst use of velocity, acceleration or jerk by the command stream the Panda's
     controller makes of the desired motion sent at ``control_rate`` (jerk.stream_usage)."""
-    from planning.retiming import build_grid
-    from planning.retiming.jerk import stream_usage
-    from planning.retiming.parametrization import parametrize
+    from gesto.planning.retiming import build_grid
+    from gesto.planning.retiming.jerk import stream_usage
+    from gesto.planning.retiming.parametrization import parametrize
 
     grid, wanted = build_grid(case.joints, desired)
     return stream_usage(case.joints, parametrize(grid.s, wanted.b, wanted.dwell),
@@ -124,7 +124,7 @@ def _jerk_use(case, desired, control_rate: float = 100.0) -> float:
 
 
 def _grid(case, desired):
-    from planning.retiming import build_grid
+    from gesto.planning.retiming import build_grid
 
     grid, wanted = build_grid(case.joints, desired)
     return grid, wanted.b
@@ -188,7 +188,12 @@ def test_closest_builds_no_qp_without_the_jerk_term():
 def test_the_qp_without_jerk_agrees_with_toppra_under_the_cap():
     """The QP of ``closest.py`` with J = 0 and TOPP-RA with b <= bd (what ``retime`` uses)
     are two solvers of one problem."""
-    from planning.retiming import AccelerationLimit, VelocityLimit, build_closest, solve_closest
+    from gesto.planning.retiming import (
+        AccelerationLimit,
+        VelocityLimit,
+        build_closest,
+        solve_closest,
+    )
 
     case = case_for("baxter", "frontal")
     result = retime(case.joints, case.desired(EDGES["pause-one-sample"]()), "closest")
@@ -244,7 +249,7 @@ def test_gesto_plan_json_is_strict_json_for_a_constant_profile(tmp_path, capsys)
     """Issue 12, item 7: ``--json`` printed ``"pearson": NaN`` for a constant-speed profile."""
     import json
 
-    from service.cli import main
+    from gesto.service.cli import main
 
     file = tmp_path / "constant.json"
     file.write_text(json.dumps({"dt": 0.01, "speed": [0.3] * 201}))
@@ -262,7 +267,7 @@ def test_cut_warnings_are_never_zero_wide(robot):
     """Issue 12, item 9: sampled profiles warned "between t = 0.00 s and t = 0.00 s"."""
     import re
 
-    from planning import plan
+    from gesto.planning import plan
 
     spans = 0
     for style, seed in (("careful", 0), ("not_careful", 1), ("not_careful", 3)):
@@ -282,7 +287,7 @@ def test_speeds_near_the_float_maximum_are_planned_as_their_shape():
     them first would overflow to infinity and lose the movement (found by fuzzing)."""
     from types import SimpleNamespace
 
-    from planning.profile import rescale
+    from gesto.planning.profile import rescale
 
     huge = SimpleNamespace(dt=0.05, speed=np.array([0.0, 1.5e308, 1.7976931348623157e308,
                                                     1.3e308, 0.0]))

@@ -7,12 +7,12 @@ import re
 
 import numpy as np
 import pytest
-from planning_cases import Profile, minimum_jerk
+from gesto.planning import plan, rescale, retime
+from gesto.planning.errors import InvalidArgument, PlanningError, UnreachablePath
+from gesto.robots import UnknownPlane
 
-import robots
-from planning import plan, rescale, retime
-from planning.errors import InvalidArgument, PlanningError, UnreachablePath
-from robots import UnknownPlane
+from gesto import robots
+from tests.planning.planning_cases import Profile, minimum_jerk
 
 PROFILE = minimum_jerk(3.0)
 

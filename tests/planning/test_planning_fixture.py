@@ -5,7 +5,16 @@ fixture was written); if on purpose, regenerate the fixture in that commit and s
 
 import numpy as np
 import pytest
-from hot_path_cases import CASES, FIXTURE, check, grid_spacing, key, one_gain_changed, run
+
+from tests.planning.hot_path_cases import (
+    CASES,
+    FIXTURE,
+    check,
+    grid_spacing,
+    key,
+    one_gain_changed,
+    run,
+)
 
 STORED = np.load(FIXTURE)
 

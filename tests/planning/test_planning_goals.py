@@ -8,18 +8,17 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from gesto.planning import cartesian_path, joint_path
+from gesto.planning.cartesian import CurvePath
+from gesto.planning.errors import InvalidArgument, UnreachablePath
+from gesto.planning.goals import reach
+from gesto.planning.ik import rotation_error
+from gesto.planning.metrics import pearson
+from gesto.planning.retiming import TRAJECTORY_TOLERANCE
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import planning
-import robots
-from planning import cartesian_path, joint_path
-from planning.cartesian import CurvePath
-from planning.errors import InvalidArgument, UnreachablePath
-from planning.goals import reach
-from planning.ik import rotation_error
-from planning.metrics import pearson
-from planning.retiming import TRAJECTORY_TOLERANCE
+from gesto import planning, robots
 
 ROBOTS = tuple(robots.list_robots())
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from planning_cases import Profile, minimum_jerk
+from gesto.planning.errors import RetimingFailed
+from gesto.planning.retiming.constraints import AccelerationLimit, VelocityLimit
+from gesto.planning.retiming.grid import build_grid
+from gesto.planning.retiming.parametrization import parametrize
 
-from planning.errors import RetimingFailed
-from planning.retiming.constraints import AccelerationLimit, VelocityLimit
-from planning.retiming.grid import build_grid
-from planning.retiming.parametrization import parametrize
+from tests.planning.planning_cases import Profile, minimum_jerk
 
 
 def test_grid_holds_the_desired_samples_and_the_ik_nodes(baxter_frontal):

@@ -8,12 +8,12 @@ import dataclasses
 
 import numpy as np
 import pytest
-from planning_cases import Profile, minimum_jerk
+from gesto.planning import plan
+from gesto.planning.errors import InfeasibleProfile
+from gesto.robots.controllers import franka
 
-import robots
-from planning import plan
-from planning.errors import InfeasibleProfile
-from robots.controllers import franka
+from gesto import robots
+from tests.planning.planning_cases import Profile, minimum_jerk
 
 
 def _no_jerk_panda() -> robots.Robot:
@@ -60,7 +60,7 @@ def test_what_the_robots_controller_makes_of_the_sent_points_passes_too(rate):
     """Sent at a lower rate, the points are joined by franka_ros's quintic segments at 1 kHz
     (robots.controllers.interpolated_commands): that stream, not the motion, is what
     libfranka limits."""
-    from robots.controllers import interpolated_commands
+    from gesto.robots.controllers import interpolated_commands
 
     fast = minimum_jerk(0.5)
     for mode in ("time_optimal", "closest"):
@@ -73,7 +73,7 @@ def test_what_the_robots_controller_makes_of_the_sent_points_passes_too(rate):
 
 
 def test_human_profiles_pass_without_a_slow_down():
-    from generative import Sampler
+    from gesto.generative import Sampler
 
     for style in ("careful", "not_careful"):
         profile = Sampler.load(None).sample(style, 1, seed=0)[0]

@@ -10,18 +10,18 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from planning_cases import case_for
+from gesto.planning import legible
+from gesto.planning.errors import InvalidArgument
+from gesto.planning.legibility import desired_speed, legibility, read
+from gesto.planning.profile import rescale
+from gesto.planning.retiming import retime
+from gesto.planning.retiming.modes import FEASIBLE
+from gesto.planning.retiming.usage import dense_usage, interior_points
+from gesto.planning.tracking import executed_speed
+from gesto.robots.simulation import Perturbation, simulate_batch
 
-import planning
-from planning import legible
-from planning.errors import InvalidArgument
-from planning.legibility import desired_speed, legibility, read
-from planning.profile import rescale
-from planning.retiming import retime
-from planning.retiming.modes import FEASIBLE
-from planning.retiming.usage import dense_usage, interior_points
-from planning.tracking import executed_speed
-from robots.simulation import Perturbation, simulate_batch
+from gesto import planning
+from tests.planning.planning_cases import case_for
 
 
 def fast(duration: float = 0.9, dt: float = 0.01) -> SimpleNamespace:
@@ -161,8 +161,8 @@ def test_an_unreadable_movement_reads_as_none():
 def test_the_shipped_judges_on_a_style_that_closest_loses():
     """Baxter's oblique line cuts a quick not-careful movement to a plateau, which executes as
     careful; slowed, the human shape survives the limits and the controller. Both judges."""
-    from generative import CarefulnessClassifier
-    from generative.style_judge import StyleJudge
+    from gesto.generative import CarefulnessClassifier
+    from gesto.generative.style_judge import StyleJudge
 
     classifier = CarefulnessClassifier.load().predict_proba
     judge = StyleJudge.shipped().predict_proba

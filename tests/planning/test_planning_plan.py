@@ -6,11 +6,11 @@ import re
 
 import numpy as np
 import pytest
-from planning_cases import lognormal, minimum_jerk
+from gesto.planning import RetimeStatus, plan, retime
+from gesto.planning.metrics import distortion, pearson
+from gesto.robots import get_robot
 
-from planning import RetimeStatus, plan, retime
-from planning.metrics import distortion, pearson
-from robots import get_robot
+from tests.planning.planning_cases import lognormal, minimum_jerk
 
 
 def test_a_plan_of_a_feasible_profile(baxter_frontal):
@@ -100,7 +100,7 @@ def test_plan_accepts_a_robot_object_and_a_length():
 
 
 def test_the_speed_figure(tmp_path, baxter_frontal):
-    from planning.figures import plot_speeds
+    from gesto.planning.figures import plot_speeds
 
     result = plan("baxter", "frontal", lognormal(baxter_frontal.time_optimal))
     out = plot_speeds(result, tmp_path / "speeds.png")

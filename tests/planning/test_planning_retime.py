@@ -9,16 +9,16 @@ import pytest
 import toppra
 import toppra.algorithm
 import toppra.constraint
-from planning_cases import STYLES, check_jerk_slowdown, lognormal, minimum_jerk
+from gesto.planning import RetimeStatus, plan, retime
+from gesto.planning.errors import InfeasibleProfile
+from gesto.planning.retiming import build_closest, modes, solve_closest
+from gesto.planning.retiming.constraints import AccelerationLimit, VelocityLimit
+from gesto.planning.retiming.grid import build_grid
+from gesto.planning.retiming.parametrization import parametrize
+from gesto.planning.retiming.time_optimal import time_optimal
+from gesto.planning.retiming.usage import dense_usage
 
-from planning import RetimeStatus, plan, retime
-from planning.errors import InfeasibleProfile
-from planning.retiming import build_closest, modes, solve_closest
-from planning.retiming.constraints import AccelerationLimit, VelocityLimit
-from planning.retiming.grid import build_grid
-from planning.retiming.parametrization import parametrize
-from planning.retiming.time_optimal import time_optimal
-from planning.retiming.usage import dense_usage
+from tests.planning.planning_cases import STYLES, check_jerk_slowdown, lognormal, minimum_jerk
 
 LIMIT_TOLERANCE = 0.01  # the issue's 1%
 LINE_TOLERANCE = 1e-3  # [m]
@@ -365,7 +365,7 @@ def test_no_mode_depends_on_the_control_rate(baxter_frontal, mode):
 def _bindings_joint_by_joint(usage, node_time, joint_names):
     """The spans as the first implementation found them, one joint and quantity at a time:
     the reference for the vectorized ``bindings``."""
-    from planning.retiming.usage import BINDING, Binding
+    from gesto.planning.retiming.usage import BINDING, Binding
 
     acc_nodes = np.zeros((node_time.size, usage.acceleration.shape[2]), dtype=bool)
     hot = usage.acceleration >= BINDING
@@ -385,7 +385,7 @@ def _bindings_joint_by_joint(usage, node_time, joint_names):
 
 @pytest.mark.parametrize("seed", range(12))
 def test_the_vectorized_bindings_equal_the_joint_by_joint_ones(seed):
-    from planning.retiming.usage import BINDING, LimitUsage, bindings
+    from gesto.planning.retiming.usage import BINDING, LimitUsage, bindings
 
     rng = np.random.default_rng(seed)
     nodes, joints = int(rng.integers(2, 40)), int(rng.integers(1, 8))

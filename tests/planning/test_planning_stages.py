@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from planning_cases import minimum_jerk
-
-from planning import cartesian_path, joint_path, rescale
-from planning.ik import (
+from gesto.planning import cartesian_path, joint_path, rescale
+from gesto.planning.ik import (
     ORIENTATION_TOLERANCE,
     POSITION_TOLERANCE,
     SOLVE_ORIENTATION,
@@ -16,6 +14,8 @@ from planning.ik import (
     rotation_error,
     solve_pose,
 )
+
+from tests.planning.planning_cases import minimum_jerk
 
 
 def test_the_cartesian_path(case):

@@ -4,9 +4,8 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-
-from planning.profile import rescale
-from planning.tracking import (
+from gesto.planning.profile import rescale
+from gesto.planning.tracking import (
     FILTER_WINDOW,
     delay,
     line_distance,
@@ -190,8 +189,8 @@ def test_delay_is_the_first_best_lag_of_a_loop_over_lags():
     """The vectorized delay against the plain loop it replaced, on noisy, flat, spiky and
     short series, and series at rest at one end (ties must break the same way: the first best
     lag; the screen's one-pass scores must not drop the best)."""
-    from planning.metrics import pearson
-    from planning.tracking import delay
+    from gesto.planning.metrics import pearson
+    from gesto.planning.tracking import delay
 
     def loop(reference, signal, dt, max_lag=1.0):
         n = reference.size

@@ -5,8 +5,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-import planning
-import robots
+from gesto import planning, robots
 
 
 def careful(duration: float, dt: float = 1 / 22) -> SimpleNamespace:

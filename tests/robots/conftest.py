@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-import robots
+from gesto import robots
 
 EXAMPLE = Path(__file__).parent / "specs" / "ur5.yaml"
 

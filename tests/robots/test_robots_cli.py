@@ -2,8 +2,9 @@
 
 import json
 
-import robots
-from service.cli import main
+from gesto.service.cli import main
+
+from gesto import robots
 
 
 def test_robots_json(capsys):

@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from gesto.robots.robot import Robot
+from gesto.robots.spec import SPEC_DIR, load_spec
 
-import robots
-from robots.robot import Robot
-from robots.spec import SPEC_DIR, load_spec
+from gesto import robots
 
 
 def test_unknown_robot_lists_the_known_ones():
@@ -118,7 +118,7 @@ def test_unknown_robot_suggests_the_closest_names():
 
 
 def test_robot_names_match_in_any_case():
-    from robots.registry import robot_name
+    from gesto.robots.registry import robot_name
 
     assert robots.get_robot("Baxter") is robots.get_robot("baxter")
     assert robots.get_robot("ICUB").name == "icub"
@@ -128,7 +128,7 @@ def test_robot_names_match_in_any_case():
 
 
 def test_lookup_name_prefers_an_exact_match_and_refuses_an_ambiguous_one():
-    from robots.registry import lookup_name
+    from gesto.robots.registry import lookup_name
 
     assert lookup_name("Arm", ["arm", "Arm"]) == "Arm"
     assert lookup_name("ARM", ["arm", "Arm"]) is None  # two match by case: neither
@@ -145,7 +145,7 @@ def test_unknown_plane_suggests_the_closest_name():
 
 
 def test_user_spec_names_are_suggested_and_matched_in_any_case(tmp_path, monkeypatch):
-    from robots.registry import robot_name
+    from gesto.robots.registry import robot_name
 
     _write_spec(tmp_path, lambda d: d.update(name="broken"))
     (tmp_path / "broken.yaml").rename(tmp_path / "my_arm.yaml")

@@ -3,9 +3,9 @@
 import mujoco
 import numpy as np
 import pytest
+from gesto.robots.mujoco_model import SITE_NAME
 
-import robots
-from robots.mujoco_model import SITE_NAME
+from gesto import robots
 
 NAMES = robots.list_robots()
 
@@ -144,7 +144,7 @@ def test_planes(name):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_both_ends_of_every_plane_are_within_reach(name):
-    from planning.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, solve_pose
+    from gesto.planning.ik import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, solve_pose
 
     robot = robots.get_robot(name)
     rotation = robot.fk(robot.start_configuration)[:3, :3]

@@ -4,17 +4,17 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-
-import robots
-from robots import simulation
-from robots.controllers import controller_references
-from robots.simulation import (
+from gesto.robots import simulation
+from gesto.robots.controllers import controller_references
+from gesto.robots.simulation import (
     DEFAULT_BOUNDS,
     SETTLE_TIME,
     Perturbation,
     simulate,
     simulate_repetitions,
 )
+
+from gesto import robots
 
 
 def still(robot, duration=2.0, rate=100.0):
@@ -70,7 +70,7 @@ def test_slow_joint_motion_is_followed_closely_by_the_servos(name):
 
 
 def test_icub_minimum_jerk_controller_reaches_ninety_percent_of_a_step_in_its_trajectory_time():
-    from robots.controllers.icub import execution_time, minimum_jerk_loop
+    from gesto.robots.controllers.icub import execution_time, minimum_jerk_loop
 
     period = 0.01
     for trajectory_time in (0.3, 1.0):
@@ -88,7 +88,11 @@ def test_icub_minimum_jerk_controller_reaches_ninety_percent_of_a_step_in_its_tr
 
 
 def test_rsdk_bezier_interpolation_passes_through_the_points_with_continuous_curvature():
-    from robots.controllers.rsdk import bezier_coefficients, de_boor_control_points, interpolate
+    from gesto.robots.controllers.rsdk import (
+        bezier_coefficients,
+        de_boor_control_points,
+        interpolate,
+    )
 
     rng = np.random.default_rng(0)
     time = np.concatenate([[0.0], np.cumsum(rng.uniform(0.01, 0.05, 20))])
@@ -192,7 +196,7 @@ def test_a_repetition_is_the_same_whatever_group_it_rolls_out_in(name, monkeypat
 
 
 def test_a_cancelled_computation_stops_before_its_roll_out():
-    from robots import cancellation
+    from gesto.robots import cancellation
 
     robot = robots.get_robot("ur5e")
     token = cancellation.CancelToken()
@@ -221,7 +225,7 @@ def test_nominal_perturbation_changes_nothing():
 def test_icub_controller_as_filters_is_its_loop():
     """The minimum-jerk controller runs as two IIR filters; tick by tick, as iKin's iterate
     runs it, it gives the same set-points and velocities."""
-    from robots.controllers.icub import minimum_jerk_loop
+    from gesto.robots.controllers.icub import minimum_jerk_loop
 
     rng = np.random.default_rng(0)
     for _ in range(20):
@@ -238,7 +242,7 @@ def test_icub_controller_as_filters_is_its_loop():
 def _loop(time: np.ndarray, positions: np.ndarray, ticks: np.ndarray,
           trajectory_time: float, period: float):
     """``minimum_jerk_loop`` tick by tick, as ``MultiRefMinJerkCtrl::iterate`` runs it."""
-    from robots.controllers.icub import filter_coefficients
+    from gesto.robots.controllers.icub import filter_coefficients
 
     num, den = filter_coefficients(trajectory_time, period)
     latest = np.clip(np.searchsorted(time, ticks, side="right") - 1, 0, time.size - 1)

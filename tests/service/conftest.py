@@ -5,10 +5,9 @@ from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
-
-from generative.checkpoint import DEFAULT_CHECKPOINT
-from service.app import create_app
-from service.settings import Settings
+from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
+from gesto.service.app import create_app
+from gesto.service.settings import Settings
 
 
 @pytest.fixture(scope="session")

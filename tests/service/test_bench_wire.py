@@ -3,17 +3,13 @@ httpx receives, kept connections, a server that closes, and the load generator d
 
 import asyncio
 import json
-import sys
-from pathlib import Path
 
 import httpx
 import pytest
+from gesto.service.localserver import serve
 
-from service.localserver import serve
-
-sys.path.insert(0, str(Path(__file__).parents[2] / "bench"))
-from load import run_load
-from wire import AsyncWireClient, WireClient, WireError
+from bench.load import run_load
+from bench.wire import AsyncWireClient, WireClient, WireError
 
 PROFILE = {"style": "careful", "n": 2, "seed": 5}
 

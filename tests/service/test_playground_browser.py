@@ -24,8 +24,7 @@ from pathlib import Path
 
 import httpx
 import pytest
-
-from service.localserver import serve
+from gesto.service.localserver import serve
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMEDRIVER = "/usr/bin/chromedriver"

@@ -7,11 +7,10 @@ import time
 
 import pytest
 from fastapi.testclient import TestClient
-
-from service import pipeline
-from service.app import create_app
-from service.schemas import TrajectoryRequest
-from service.settings import Settings
+from gesto.service import pipeline
+from gesto.service.app import create_app
+from gesto.service.schemas import TrajectoryRequest
+from gesto.service.settings import Settings
 
 PROFILE = {"dt": 1.0, "speed": [0] + [0.1] * 9 + [0]}  # 10 s
 

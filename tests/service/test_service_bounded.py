@@ -15,8 +15,7 @@ from pathlib import Path
 
 import httpx
 import pytest
-
-from service.localserver import serve
+from gesto.service.localserver import serve
 
 pytestmark = pytest.mark.slow
 BODY_TIMEOUT = 2.0

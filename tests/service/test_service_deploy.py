@@ -11,8 +11,7 @@ from pathlib import Path
 import httpx
 import pytest
 import yaml
-
-from service.localserver import free_port, nginx_conf, serve, wait_ready
+from gesto.service.localserver import free_port, nginx_conf, serve, wait_ready
 
 ROOT = Path(__file__).parents[2]
 PROXY = ROOT / "deploy" / "nginx" / "gesto-proxy.conf"
@@ -218,7 +217,7 @@ def test_a_responses_head_and_body_leave_in_one_event_loop_step(settings, path):
     yielded there.)"""
     import asyncio
 
-    from service.app import create_app
+    from gesto.service.app import create_app
 
     app = create_app(settings)
     order: list[str] = []
@@ -252,11 +251,10 @@ def _written(settings, *chunks: bytes) -> list[bytes]:
     (received one after the other), empty writes left out."""
     import asyncio
 
+    from gesto.service.app import create_app
+    from gesto.service.protocol import GestoH11Protocol
     from uvicorn.config import Config
     from uvicorn.server import ServerState
-
-    from service.app import create_app
-    from service.protocol import GestoH11Protocol
 
     class Transport(asyncio.Transport):
         def __init__(self):

@@ -2,9 +2,9 @@
 
 import csv
 
-from generative import CarefulnessClassifier, Sampler
-from service import experiment
-from service.cli import main
+from gesto.generative import CarefulnessClassifier, Sampler
+from gesto.service import experiment
+from gesto.service.cli import main
 
 
 def test_reduced_experiment_writes_every_file(model_path, tmp_path):
@@ -73,7 +73,7 @@ def test_the_new_robots_run_the_experiment_with_figures_and_summary(model_path, 
 
 
 def test_modes_side_by_side(model_path, tmp_path):
-    from generative.style_judge import StyleJudge
+    from gesto.generative.style_judge import StyleJudge
 
     experiment.run(tmp_path, Sampler.load(model_path), CarefulnessClassifier.load(model_path),
                    repetitions=2, seed=0, robot_names=["baxter"], planes=["oblique"],

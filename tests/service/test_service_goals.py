@@ -4,7 +4,7 @@ waypoints; the robot detail and forward kinematics a caller needs to ask well.""
 import numpy as np
 import pytest
 
-import robots
+from gesto import robots
 
 
 def detail(client, name):
@@ -112,7 +112,7 @@ def test_a_target_path_the_tightening_alone_could_not_fit_is_answered_within_the
     "still uses 1.0098 of a joint limit after 4 tightened solves"): over HTTP it is planned,
     slowed by a hair, and its joint trajectory stays within every limit by its own finite
     differences (tests/planning/test_planning_dense_limits.py has the planner's side)."""
-    from generative import Sampler
+    from gesto.generative import Sampler
 
     robot = robots.get_robot("baxter")
     q = np.array([-0.054486639703501094, -1.2338407157376508, 1.4751962014558107,

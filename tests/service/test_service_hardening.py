@@ -7,10 +7,10 @@ import json
 
 import httpx
 import pytest
+from gesto.service.localserver import serve
+from gesto.service.settings import Settings
 
-import robots
-from service.localserver import serve
-from service.settings import Settings
+from gesto import robots
 
 BASE = {"robot": "baxter", "plane": "frontal", "style": "careful", "validate": False}
 NON_FINITE = ["NaN", "Infinity", "-Infinity", "1e309"]
@@ -105,7 +105,7 @@ def test_limits_of_the_server_are_invalid_request_problems_too(client):
 
 
 def test_the_cli_answers_with_messages_not_tracebacks(tmp_path, capsys):
-    from service.cli import main
+    from gesto.service.cli import main
 
     assert main(["plan", "--style", "careful", "--length", "1e9"]) == 2
     assert "length must be a finite number from 0.001 to 5 m" in capsys.readouterr().err
@@ -120,8 +120,9 @@ def test_the_cli_answers_with_messages_not_tracebacks(tmp_path, capsys):
 
 
 def test_the_python_api_names_a_wrong_argument():
-    import planning
-    from planning.errors import InvalidArgument
+    from gesto.planning.errors import InvalidArgument
+
+    from gesto import planning
 
     for args in (("baxter", "frontal", None), ("baxter", "frontal", [0.0, 1.0, 0.0]),
                  (None, "frontal", None)):
@@ -146,7 +147,7 @@ def test_a_server_of_several_workers_is_ready_when_every_worker_is(model_path, t
     """``serve`` yields once each worker has loaded its resources (a load run that starts
     earlier sends every keep-alive connection to the first worker): each logged it, and
     readiness on fresh connections, whichever worker takes them, is never 503."""
-    from service.resources import LOADED
+    from gesto.service.resources import LOADED
 
     log = tmp_path / "server.log"
     with serve(model_path, workers=2, log=log) as (url, _):
@@ -160,9 +161,8 @@ def test_a_timed_out_computation_stops_within_a_second(model_path):
     import time
 
     from fastapi.testclient import TestClient
-
-    from service.app import create_app
-    from service.settings import Settings
+    from gesto.service.app import create_app
+    from gesto.service.settings import Settings
 
     settings = Settings(model_path=model_path, request_timeout=1.0)
     heavy = {**BASE, "validate": True, "repetitions": 20}
@@ -184,9 +184,8 @@ def test_an_overloaded_worker_answers_503_with_retry_after(model_path):
     from concurrent.futures import ThreadPoolExecutor
 
     from fastapi.testclient import TestClient
-
-    from service.app import create_app
-    from service.settings import Settings
+    from gesto.service.app import create_app
+    from gesto.service.settings import Settings
 
     settings = Settings(model_path=model_path, compute_threads=1, compute_queue=0)
     heavy = {**BASE, "validate": True, "repetitions": 20}
@@ -231,9 +230,8 @@ def test_smaller_http_faults_get_their_own_status(client, settings):
 
 def test_authentication_comes_before_the_body(model_path):
     from fastapi.testclient import TestClient
-
-    from service.app import create_app
-    from service.settings import Settings
+    from gesto.service.app import create_app
+    from gesto.service.settings import Settings
 
     settings = Settings(model_path=model_path, api_keys="k-one")
     with TestClient(create_app(settings, wait=True), raise_server_exceptions=False) as keyed:
@@ -246,7 +244,7 @@ def test_authentication_comes_before_the_body(model_path):
 
 
 def test_the_spec_states_auth_and_the_bounds_it_enforces():
-    from service.app import create_app
+    from gesto.service.app import create_app
 
     spec = create_app().openapi()
     schemes = spec["components"]["securitySchemes"]
@@ -266,8 +264,7 @@ def test_the_spec_states_auth_and_the_bounds_it_enforces():
 def test_the_spec_says_exactly_one_source_of_profile():
     """Validated by jsonschema_rs (schemathesis's validator) against the served spec."""
     import jsonschema_rs
-
-    from service.app import create_app
+    from gesto.service.app import create_app
 
     spec = create_app().openapi()
     schema = {**spec["components"]["schemas"]["TrajectoryRequest"],
@@ -310,9 +307,8 @@ def test_silent_half_sent_and_idle_connections_are_closed(model_path):
 def test_the_service_simulates_repetitions_on_one_thread_unless_told(client, monkeypatch):
     """Requests run in parallel already; roll-out threads on top cost a loaded server
     throughput, so the service keeps them to ``GESTO_PHYSICS_THREADS`` (1 by default)."""
+    from gesto.robots import simulation
     from pydantic import ValidationError
-
-    from robots import simulation
 
     assert simulation.PHYSICS_THREADS == 1  # set when the service loaded its resources
     monkeypatch.setenv("GESTO_PHYSICS_THREADS", "3")

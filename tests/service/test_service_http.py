@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-import robots
+from gesto import robots
 
 PROBLEM = "application/problem+json"
 BASE = {"robot": "baxter", "plane": "frontal", "style": "careful", "seed": 0}
@@ -214,7 +214,7 @@ def test_plot_is_a_png(client):
 
 def test_plot_is_octet_stream_when_only_that_is_accepted(client):
     """For generators that know no image type; the spec declares both as binary content."""
-    from service.routers.trajectories import _png_media_type
+    from gesto.service.routers.trajectories import _png_media_type
 
     response = client.post("/v1/trajectories/plot", json={**BASE, "validate": False},
                            headers={"accept": "application/octet-stream"})

@@ -2,10 +2,9 @@
 
 import pytest
 from fastapi.testclient import TestClient
-
-from service.app import create_app
-from service.resources import Loader
-from service.settings import Settings
+from gesto.service.app import create_app
+from gesto.service.resources import Loader
+from gesto.service.settings import Settings
 
 BASE = {"robot": "baxter", "plane": "frontal", "style": "careful", "validate": False}
 

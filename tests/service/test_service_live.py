@@ -2,6 +2,7 @@
 run that must find no 5xx and no response that breaks the spec."""
 
 import importlib
+import importlib.util
 import json
 import os
 import re
@@ -11,8 +12,7 @@ from pathlib import Path
 
 import httpx
 import pytest
-
-from service.localserver import serve
+from gesto.service.localserver import serve
 
 ROOT = Path(__file__).parents[2]
 
@@ -44,11 +44,17 @@ def client_package(live, tmp_path_factory):
     assert run.returncode == 0, run.stdout + run.stderr
     # Every operation and response is generated: no content type or schema left out.
     assert "will be omitted" not in run.stdout + run.stderr, run.stdout + run.stderr
-    sys.path.insert(0, str(folder / "client"))
+    # Imported from where it was generated, as a package of its own (its submodules then
+    # import from its __path__), rather than by putting the folder on sys.path.
+    package = folder / "client" / "gesto_client"
+    spec = importlib.util.spec_from_file_location(
+        "gesto_client", package / "__init__.py", submodule_search_locations=[str(package)])
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["gesto_client"] = module
     try:
-        yield importlib.import_module("gesto_client")
+        spec.loader.exec_module(module)
+        yield module
     finally:
-        sys.path.remove(str(folder / "client"))
         for name in [m for m in sys.modules if m.startswith("gesto_client")]:
             del sys.modules[name]
 
@@ -134,8 +140,8 @@ def test_fuzz_finds_no_server_error_and_no_spec_break(live, tmp_path):
     the arm's geometry decided (a target out of reach, a start outside its joints' ranges). A
     longer run: bench/fuzz.py."""
     tool = Path(sys.executable).with_name("schemathesis")
-    hooks = {"SCHEMATHESIS_HOOKS": "schemathesis_hooks",
-             "PYTHONPATH": str(Path(__file__).parent)}
+    hooks = {"SCHEMATHESIS_HOOKS": "tests.service.schemathesis_hooks",
+             "PYTHONPATH": str(ROOT)}
     run = subprocess.run(
         [str(tool), "--config-file", str(Path(__file__).with_name("schemathesis.toml")),
          "run", f"{live}/openapi.json", "--checks", "all",

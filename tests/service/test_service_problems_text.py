@@ -8,8 +8,7 @@ from __future__ import annotations
 import json
 
 import pytest
-
-from service.problems import MAX_QUOTE, json_position, quote_json, request_text
+from gesto.service.problems import MAX_QUOTE, json_position, quote_json, request_text
 
 BASE = {"robot": "baxter", "plane": "frontal", "style": "careful", "validate": False}
 
@@ -153,7 +152,7 @@ def test_request_text_decodes_bytes_as_json_loads_does():
 
 
 def test_validation_detail_places_only_the_bodys_own_syntax_error():
-    from service.problems import validation_detail
+    from gesto.service.problems import validation_detail
 
     text = '{"a": 1,}'
     detail, items, _ = validation_detail([{"type": "json_invalid", "loc": ("body", 8),

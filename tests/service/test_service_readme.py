@@ -23,15 +23,15 @@ from pathlib import Path
 from urllib.parse import parse_qs, urlsplit
 
 import pytest
+from gesto.service import schemas
+from gesto.service.cli import build_parser
 from pydantic import ValidationError
-
-from service import schemas
-from service.cli import build_parser
 
 ROOT = Path(__file__).parents[2]
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]
 SHELL = {"sh", "bash", "shell", "console", "zsh"}
-PACKAGES = ("robots", "planning", "generative", "service")
+# The project's packages, named in the docs as gesto.<package> or, in running text, <package>.
+PACKAGES = ("gesto", "robots", "planning", "generative", "service")
 FENCE = re.compile(r"^(?P<indent> *)```(?P<lang>[\w+-]*)[^\n]*\n(?P<body>.*?)^(?P=indent)```",
                    re.S | re.M)
 
@@ -185,6 +185,11 @@ def check_python(words: list[str]) -> list[str]:
     if args[:2] == ["-m", "pytest"]:
         return [f"no test path {a}" for a in args[2:]
                 if not a.startswith("-") and not (ROOT / a.split("::")[0]).exists()]
+    if args[:1] == ["-m"] and len(args) > 1 and args[1].startswith(("bench.", "gesto.")):
+        # A module of the repository (bench.x: bench/x.py) or of the package (gesto.x.y).
+        parts = args[1].split(".")
+        folder = parts[1:-1] if parts[0] == "gesto" else parts[:-1]
+        args = ["/".join([*folder, parts[-1]]) + ".py", *args[2:]]
     if not args or not args[0].endswith(".py"):
         return []
     script = ROOT / args[0]
@@ -197,7 +202,7 @@ def check_python(words: list[str]) -> list[str]:
 
 @cache
 def app():
-    from service.app import create_app
+    from gesto.service.app import create_app
 
     return create_app()
 
@@ -437,8 +442,8 @@ def test_dotted_names_exist(page):
             continue
         if parts[0] in top:
             problem = _resolve_response(parts)
-        elif parts[0] in PACKAGES:
-            problem = _import(parts)
+        elif parts[0] in PACKAGES[1:] or (parts[0] == "gesto" and parts[1] in PACKAGES[1:]):
+            problem = _import(parts)  # (gesto.access and gesto.service are loggers' names)
         else:
             continue
         if problem:
@@ -447,6 +452,8 @@ def test_dotted_names_exist(page):
 
 
 def _import(parts: list[str]) -> str | None:
+    if parts[0] != "gesto":
+        parts = ["gesto", *parts]
     for i in range(len(parts), 0, -1):
         try:
             value = importlib.import_module(".".join(parts[:i]))

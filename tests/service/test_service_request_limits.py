@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import httpx
 import pytest
-
-from service import schemas
-from service.localserver import serve
-from service.settings import REQUEST_LIMITS, Settings
+from gesto.service import schemas
+from gesto.service.localserver import serve
+from gesto.service.settings import REQUEST_LIMITS, Settings
 
 ITEM = {"robot": "ur5e", "plane": "frontal", "validate": False,
         "profile": {"dt": 0.1, "speed": [0.0, 0.2, 0.3, 0.2, 0.0]}}
@@ -27,8 +26,8 @@ def test_the_schemas_enforce_the_settings_limits():
 
 
 def test_each_settings_upper_bound_is_the_domains_own():
-    from generative.sample import MAX_SAMPLES
-    from planning.validation import MAX_REPETITIONS
+    from gesto.generative.sample import MAX_SAMPLES
+    from gesto.planning.validation import MAX_REPETITIONS
 
     fields = Settings.model_fields
     bound = {name: next(m.le for m in fields[name].metadata if hasattr(m, "le"))
@@ -38,7 +37,7 @@ def test_each_settings_upper_bound_is_the_domains_own():
 
 
 def test_an_app_with_limits_the_schemas_do_not_have_is_refused():
-    from service.app import create_app
+    from gesto.service.app import create_app
 
     with pytest.raises(ValueError, match="GESTO_MAX"):
         create_app(Settings(max_batch=7))

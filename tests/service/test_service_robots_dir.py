@@ -8,8 +8,7 @@ import urllib.request
 from pathlib import Path
 
 import yaml
-
-from service.localserver import serve
+from gesto.service.localserver import serve
 
 EXAMPLE = Path(__file__).parents[1] / "robots" / "specs" / "ur5.yaml"
 
