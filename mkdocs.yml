@@ -1,5 +1,5 @@
 # The documentation site: `make docs` serves it at localhost:8001; the test suite builds it
-# with `mkdocs build --strict` (tests/test_docs.py), so a broken link or page fails CI.
+# with `mkdocs build --strict` (tests/test_docs_site.py), so a broken link or page fails CI.
 site_name: gesto
 site_description: Human-like, legible robot arm movements, planned and checked in simulation
 docs_dir: docs
@@ -39,8 +39,7 @@ validation:
     unrecognized_links: warn
 nav:
   - Overview: index.md
-  - Status of the issues: status.md
-  - Changelog: changelog.md
+  - Architecture: architecture.md
   - Robots and specs: robots.md
   - Generative model:
       - Model, data and evaluation: generative.md
@@ -52,3 +51,6 @@ nav:
       - OpenAPI reference: api-reference.md
   - Deployment and operations: deployment.md
   - Benchmarks: benchmarks.md
+  - History:
+      - Changelog: changelog.md
+      - Status of the issues: status.md

@@ -16,7 +16,7 @@ import tempfile
 from pathlib import Path
 
 from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
-from gesto.service.localserver import serve
+from tests.localserver import serve
 
 KEY = "fuzz-bench-key"
 # The suite's one exception (a 422 accepted where the arm's geometry decides, and only then):

@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+
 from gesto.generative import CarefulnessClassifier, Sampler
 from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
 

@@ -24,13 +24,13 @@ import time
 from types import SimpleNamespace
 
 import numpy as np
+
+from gesto import robots
 from gesto.planning import cartesian_path, joint_path, retime
 from gesto.planning.cartesian import line_to
 from gesto.planning.errors import PlanningError
 from gesto.planning.profile import rescale
 from gesto.robots.spec import PLANE_NAMES
-
-from gesto import robots
 
 BELL = SimpleNamespace(dt=0.02, speed=np.sin(np.linspace(0.0, np.pi, 76)) ** 2)
 

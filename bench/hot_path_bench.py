@@ -96,6 +96,7 @@ def network_passes(sampler, style: str, repeat: int) -> float:
     """Seconds of the flow model's forward passes inside one profile: its ODE's
     evaluations (two per midpoint step) on one series, nothing around them."""
     import torch
+
     from gesto.generative.checkpoint import field_from_checkpoint, load_checkpoint
     from gesto.generative.flow_model import guided
 
@@ -130,11 +131,10 @@ def edge_table(names, repeat: int) -> None:
     """``closest`` with sampling at 100 Hz, as a ratio to U, on each profile of issue 12's
     edge table (``tests/planning/test_planning_edges.py``) over the robots' three planes:
     the median and the largest over the paths, and the profile's planned samples."""
+    from gesto import robots
     from gesto.planning import cartesian_path, joint_path, rescale, retime
     from gesto.planning.retiming.grid import build_grid
     from gesto.service.resources import single_threaded_kernels
-
-    from gesto import robots
     from tests.planning.test_planning_edges import EDGES
 
     single_threaded_kernels()
@@ -181,10 +181,9 @@ def main() -> None:
         edge_table(args.robots, args.repeat)
         return
 
+    from gesto import robots
     from gesto.generative import CarefulnessClassifier, Sampler
     from gesto.service.resources import single_threaded_kernels
-
-    from gesto import robots
 
     single_threaded_kernels()
     sampler = Sampler.load(None)

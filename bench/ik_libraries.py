@@ -107,9 +107,8 @@ def mink_solver(robot, rest):
 
 def path_row(robot, plane: str, repeat: int) -> tuple[float, dict, list[str], int]:
     """U, each solver's best time on this path, a note per library and the node count."""
-    from gesto.planning import cartesian_path, joint_path
-
     from bench.hot_path_bench import U_REPEAT, best, unit
+    from gesto.planning import cartesian_path, joint_path
 
     rest = np.asarray(robot.start_configuration, float)
     path = cartesian_path(robot, plane)
@@ -140,9 +139,8 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
 
-    from gesto.service.resources import single_threaded_kernels
-
     from gesto import robots
+    from gesto.service.resources import single_threaded_kernels
 
     single_threaded_kernels()
     print(f"{'path':<18} {'U [ms]':>7} {'gesto':>8} {'pink':>8} {'mink':>8}   iterations a "

@@ -13,12 +13,12 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+
+from gesto import robots
 from gesto.planning import joint_path, retime
 from gesto.planning.cartesian import line_to
 from gesto.planning.errors import PlanningError
 from gesto.planning.profile import rescale
-
-from gesto import robots
 
 MODES = ("closest", "time_optimal", "scaled")
 

@@ -28,13 +28,12 @@ def main() -> None:
     parser.add_argument("--robots", nargs="+", default=["baxter", "icub", "panda", "ur5e"])
     args = parser.parse_args()
 
+    from gesto import robots
     from gesto.generative import CarefulnessClassifier, Sampler
     from gesto.planning import cartesian_path, joint_path, rescale, retime
     from gesto.planning.validation import validate
     from gesto.robots.controllers import controller_references
     from gesto.service.resources import single_threaded_kernels
-
-    from gesto import robots
 
     single_threaded_kernels()
     sampler = Sampler.load(None)

@@ -32,11 +32,11 @@ def set_flags(model, flags: int) -> None:
 
 def main() -> None:
     import mujoco
+
+    from gesto import robots
     from gesto.planning import plan
     from gesto.robots import simulation
     from gesto.service.resources import single_threaded_kernels
-
-    from gesto import robots
     from tests.planning.planning_cases import lognormal, minimum_jerk
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])

@@ -39,10 +39,9 @@ LOAD_BODY = {"robot": "baxter", "plane": "frontal", "style": "careful", "validat
 def under_load(rounds: int, duration: float) -> None:
     import asyncio
 
-    from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
-    from gesto.service.localserver import serve
-
     from bench.load import run_load
+    from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
+    from tests.localserver import serve
 
     print(f"gesto serve, 1 worker, 8 clients of {LOAD_BODY['repetitions']}-repetition "
           f"validated requests, {duration:g} s a run (bare wire client)")
@@ -59,11 +58,10 @@ def under_load(rounds: int, duration: float) -> None:
 
 
 def main() -> None:
+    from gesto import robots
     from gesto.planning import plan
     from gesto.robots import simulation
     from gesto.service.resources import single_threaded_kernels
-
-    from gesto import robots
     from tests.planning.planning_cases import lognormal, minimum_jerk
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])

@@ -59,13 +59,12 @@ def cold_closest_ms(runs: int = 3) -> float:
 
 
 def bench_path(robot_name: str, plane: str, repeat: int) -> dict:
+    from gesto import robots
     from gesto.planning import cartesian_path, joint_path, rescale, retime
     from gesto.planning.retiming import build_closest, solve_closest
     from gesto.planning.retiming.constraints import AccelerationLimit, VelocityLimit
     from gesto.planning.retiming.grid import build_grid
     from gesto.planning.retiming.time_optimal import time_optimal
-
-    from gesto import robots
     from tests.planning.planning_cases import lognormal, minimum_jerk
 
     robot = robots.get_robot(robot_name)

@@ -20,12 +20,11 @@ def main() -> None:
     parser.add_argument("--top", type=int, default=10)
     args = parser.parse_args()
 
+    from gesto import robots
     from gesto.generative import CarefulnessClassifier, Sampler
     from gesto.generative.style_judge import StyleJudge
     from gesto.planning import plan
     from gesto.service.resources import single_threaded_kernels, unreadable_as_nan
-
-    from gesto import robots
 
     single_threaded_kernels()
     robot = robots.get_robot("baxter")

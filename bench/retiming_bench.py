@@ -21,6 +21,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+
 from gesto.planning import cartesian_path, joint_path, plan, rescale, retime
 from gesto.planning.errors import InfeasibleProfile
 from gesto.planning.retiming import MODES, closest

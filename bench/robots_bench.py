@@ -52,9 +52,8 @@ def sweep(robot, duration=3.0, rate=100.0):
 
 
 def main() -> None:
-    from gesto.robots.simulation import simulate
-
     from gesto import robots
+    from gesto.robots.simulation import simulate
 
     print("robot    import[s]  first get_robot[s]  fk[us]  jacobian[us]  sim RTF (3 s)")
     for name in robots.list_robots():

@@ -28,10 +28,9 @@ import threading
 import time
 from pathlib import Path
 
-from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
-from gesto.service.localserver import free_port, nginx_conf, serve, wait_ready
-
 from bench.load import CLIENTS, run_load
+from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
+from tests.localserver import free_port, nginx_conf, serve, wait_ready
 
 ROOT = Path(__file__).parents[1]
 

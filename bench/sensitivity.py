@@ -19,11 +19,11 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+
+from gesto import planning
 from gesto.generative import Sampler
 from gesto.robots.robot import Robot
 from gesto.robots.spec import load_spec, spec_files
-
-from gesto import planning
 
 OUT = Path(__file__).resolve().parent.parent / "results" / "sensitivity"
 SCALES = (0.25, 0.5, 1.0, 2.0, 4.0)

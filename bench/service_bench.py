@@ -24,17 +24,17 @@ import time
 from pathlib import Path
 
 import httpx
+
+from bench.wire import WireClient
+from gesto import planning, robots
 from gesto.generative import CarefulnessClassifier, Sampler
 from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
 from gesto.service import pipeline
 from gesto.service.document import document
-from gesto.service.localserver import serve
 from gesto.service.resources import load_resources
 from gesto.service.schemas import TrajectoryRequest
 from gesto.service.settings import Settings
-
-from bench.wire import WireClient
-from gesto import planning, robots
+from tests.localserver import serve
 
 CASES = [
     {"robot": "baxter", "plane": "frontal", "style": "careful"},

@@ -22,9 +22,10 @@ from pathlib import Path
 import httpx
 from tqdm import tqdm
 
+from gesto.styles import STYLES
+
 ROBOTS = ("baxter", "icub")
 PLANES = ("frontal", "sagittal", "oblique")
-STYLES = ("careful", "not_careful")
 # Outside the repository: a run from a checkout leaves nothing untracked in it.
 DEFAULT_OUT = Path(tempfile.gettempdir()) / "gesto-batch" / "results.jsonl"
 

@@ -32,8 +32,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, fields
 
 import numpy as np
-from gesto.generative.profile import STYLES
 from scipy.optimize import minimize
+
+from gesto.generative.profile import STYLES
 
 CALIBRATION_DRAWS = 4000
 """Draws per style the sampler's peak model is fitted on."""

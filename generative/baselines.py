@@ -23,6 +23,7 @@ import functools
 from collections.abc import Sequence
 
 import numpy as np
+
 from gesto.generative.dataset import Dataset
 from gesto.generative.judges import pad
 from gesto.generative.profile import STYLES

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+
 from gesto.generative.errors import CheckpointNotFound, InvalidCheckpoint
 from gesto.generative.flow_model import FLOW_FORMAT
 from gesto.generative.model import ModelConfig, Networks

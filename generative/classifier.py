@@ -18,6 +18,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
 from gesto.generative.errors import InvalidCheckpoint, InvalidProfile
 from gesto.generative.features import (
     REST_FRACTION,

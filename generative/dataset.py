@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
 from gesto.generative.errors import InvalidDataset
 from gesto.generative.profile import STYLES, SpeedProfile
 

@@ -52,6 +52,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
+
 from gesto.generative import judges as J
 from gesto.generative.dataset import Dataset
 from gesto.generative.errors import GenerativeError

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
 from gesto.generative.features import summary
 from gesto.generative.profile import STYLES
 

@@ -39,10 +39,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-from gesto.generative.dataset import MIN_SAMPLES
-from gesto.generative.profile import STYLES
 from torch import nn
 from torch.nn import functional as F
+
+from gesto.generative.dataset import MIN_SAMPLES
+from gesto.generative.profile import STYLES
 
 FLOW_FORMAT = "gesto-flow/1"
 

@@ -28,6 +28,8 @@ from dataclasses import asdict, dataclass, field, replace
 
 import numpy as np
 import torch
+from tqdm import tqdm
+
 from gesto.generative.amplitude import MIN_MOVEMENTS, fit_calibration
 from gesto.generative.classifier import fit_classifier
 from gesto.generative.dataset import Dataset
@@ -44,7 +46,6 @@ from gesto.generative.flow_model import (
 from gesto.generative.profile import STYLES
 from gesto.generative.splits import check_trainable, split_dataset
 from gesto.generative.train import linear_decay
-from tqdm import tqdm
 
 
 @dataclass(frozen=True)

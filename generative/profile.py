@@ -6,10 +6,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from gesto.generative.errors import InvalidCarefulness, InvalidProfile, UnknownStyle
 
-STYLES: tuple[str, str] = ("not_careful", "careful")
-"""The two styles, in label order: index 0 is not careful (c = 0), index 1 careful (c = 1)."""
+from gesto.generative.errors import InvalidCarefulness, InvalidProfile, UnknownStyle
+from gesto.styles import STYLES  # index 0 not careful (c = 0), index 1 careful (c = 1)
 
 
 def check_style(style: object) -> str:

@@ -118,12 +118,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from gesto.generative.dataset import MIN_SAMPLES, Dataset, Movement, load_dataset, read_text
-from gesto.generative.errors import GenerativeError, InvalidDataset
-from gesto.generative.features import REST_FRACTION, rest_to_rest
 from scipy.interpolate import PchipInterpolator
 from scipy.signal import butter, sosfiltfilt
 from tqdm import tqdm
+
+from gesto.generative.dataset import MIN_SAMPLES, Dataset, Movement, load_dataset, read_text
+from gesto.generative.errors import GenerativeError, InvalidDataset
+from gesto.generative.features import REST_FRACTION, rest_to_rest
 
 SAMPLE_RATE = 22.0
 """Hz, the grid of the returned movements (the seed paper's rate)."""

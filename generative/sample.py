@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+
 from gesto.generative.amplitude import AmplitudeCalibration
 from gesto.generative.checkpoint import (
     DEFAULT_CHECKPOINT,

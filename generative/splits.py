@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
 from gesto.generative.dataset import WEIGHTS, Dataset
 from gesto.generative.errors import InvalidDataset
 from gesto.generative.profile import STYLES

@@ -45,6 +45,7 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
+
 from gesto.generative.errors import InvalidDataset, InvalidProfile
 from gesto.generative.features import REST_FRACTION, resample, rest_to_rest
 from gesto.generative.judges import spectral_arc_length, speed_peaks

@@ -44,9 +44,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.special import ndtr
+
 from gesto.generative.dataset import Movement
 from gesto.generative.features import REST_FRACTION
-from scipy.special import ndtr
 
 SAMPLE_RATE = 22.0
 """Hz, the paper's marker rate."""

@@ -29,6 +29,9 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 import torch
 import torch.nn.functional as F
+from scipy.stats import ks_2samp
+from tqdm import tqdm
+
 from gesto.generative.checkpoint import CHECKPOINT_FORMAT, Normalization
 from gesto.generative.classifier import CarefulnessClassifier, fit_classifier
 from gesto.generative.dataset import Dataset
@@ -49,8 +52,6 @@ from gesto.generative.model import (
 from gesto.generative.profile import STYLES
 from gesto.generative.sample import generate
 from gesto.generative.splits import check_trainable, split_dataset
-from scipy.stats import ks_2samp
-from tqdm import tqdm
 
 
 @dataclass(frozen=True)

@@ -14,11 +14,12 @@ any of them.
 from __future__ import annotations
 
 import numpy as np
+from scipy.interpolate import CubicSpline
+from toppra.interpolator import AbstractGeometricPath
+
 from gesto.planning.errors import InvalidArgument, UnplannableGoal
 from gesto.robots import Robot
 from gesto.robots.arrays import frozen
-from scipy.interpolate import CubicSpline
-from toppra.interpolator import AbstractGeometricPath
 
 MIN_LENGTH = 1e-3  # [m]: below this a "movement" is numerical noise
 MAX_LENGTH = 5.0  # [m]: farther than any arm here reaches (and the IK grid would not fit)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
 from gesto.planning.errors import InvalidArgument
 from gesto.planning.metrics import common_time_speeds
 from gesto.planning.plan import Plan

@@ -14,6 +14,7 @@ from collections.abc import Mapping
 
 import numpy as np
 import pinocchio as pin
+
 from gesto.planning.cartesian import (
     CartesianPath,
     cartesian_path,

@@ -22,13 +22,14 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from gesto.planning.cartesian import CartesianPath
-from gesto.planning.errors import InvalidArgument, UnreachablePath
-from gesto.robots import Robot
 from scipy.linalg.lapack import dposv as _lapack_posv
 from scipy.linalg.lapack import dpotrs as _lapack_potrs
 from toppra import SplineInterpolator
 from toppra.interpolator import AbstractGeometricPath
+
+from gesto.planning.cartesian import CartesianPath
+from gesto.planning.errors import InvalidArgument, UnreachablePath
+from gesto.robots import Robot
 
 POSITION_TOLERANCE = 1e-3  # [m]: the promise on every point of the path
 ORIENTATION_TOLERANCE = np.deg2rad(1.0)  # [rad]

@@ -23,11 +23,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+
 from gesto.planning.errors import InvalidArgument
 from gesto.planning.profile import DesiredMotion
+from gesto.styles import STYLES
 
 Classifier = Callable[[np.ndarray, float], float]  # (speed [m/s], dt [s]) -> P(careful)
-STYLES = ("careful", "not_careful")
 READ_DT = 0.01  # [s]: the desired profile is judged sampled at this period
 
 

@@ -36,13 +36,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from gesto import cancellation
 from gesto.planning.errors import InvalidArgument
 from gesto.planning.ik import JointPath
 from gesto.planning.legibility import Classifier, legibility
 from gesto.planning.profile import DesiredMotion
 from gesto.planning.retiming import Retiming, retime
 from gesto.planning.tracking import executed_speed
-from gesto.robots import Robot, cancellation
+from gesto.robots import Robot
 from gesto.robots.simulation import Perturbation, simulate_batch
 
 SLOW_DOWNS = (1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.65, 1.8, 2.0)

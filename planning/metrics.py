@@ -1,4 +1,4 @@
-"""Stage 5's distortion metrics: how far the planned motion is from the desired one, and how much
+"""Stage 6, distortion metrics: how far the planned motion is from the desired one, and how much
 of each joint limit it uses.
 
 The paper compares speed profiles by their peak and by the Pearson correlation between them.
@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+
 from gesto.planning.profile import DesiredMotion
 from gesto.planning.trajectory import JointTrajectory
 from gesto.robots import JointLimits

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
+
+from gesto import cancellation
 from gesto.planning import validation
 from gesto.planning.errors import InvalidArgument
 from gesto.planning.goals import goal_path
@@ -31,7 +33,7 @@ from gesto.planning.retiming import Binding, Envelope, RetimeStatus, Retiming, r
 from gesto.planning.tracking import tangential_speed
 from gesto.planning.trajectory import JointTrajectory, check_control_rate
 from gesto.planning.validation import Validation, check_repetitions
-from gesto.robots import Robot, cancellation, get_robot
+from gesto.robots import Robot, get_robot
 
 CUT = 0.01  # planned speed this far (relative) below the desired one counts as cut
 NEAR_REST = 0.05  # ... where the desired speed is above this fraction of its peak
@@ -183,8 +185,8 @@ def plan(robot: Robot | str, plane: str | None, profile: Profile, mode: str = "c
                  1.0 / trajectory.control_rate, style, classifier, judge), search)
     _lap(timings, "metrics", clock)
     # retime's own split: its sampling at the control rate is reported as a stage of its own.
-    timings["sampling"] = retiming.timings.get("sampling", 0.0)
-    timings["retime"] -= timings["sampling"]
+    timings["trajectory_sampling"] = retiming.timings.get("trajectory_sampling", 0.0)
+    timings["retime"] -= timings["trajectory_sampling"]
     checked = None
     if validate:
         clock = time.perf_counter()

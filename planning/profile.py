@@ -33,6 +33,7 @@ from dataclasses import dataclass, replace
 from typing import Protocol
 
 import numpy as np
+
 from gesto.planning.errors import InvalidArgument
 from gesto.robots.arrays import frozen
 

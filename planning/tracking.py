@@ -14,13 +14,14 @@ from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+from scipy.ndimage import convolve1d
+from scipy.signal import savgol_coeffs
+
 from gesto.planning.errors import InvalidArgument
 from gesto.planning.legibility import Classifier, legibility
 from gesto.planning.metrics import pearson
 from gesto.planning.profile import DesiredMotion
 from gesto.planning.trajectory import JointTrajectory
-from scipy.ndimage import convolve1d
-from scipy.signal import savgol_coeffs
 
 FILTER_WINDOW = 0.09  # [s]: long enough to smooth marker-like noise, short against a movement
 FILTER_ORDER = 3

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from gesto.planning.errors import InvalidArgument
 from gesto.planning.ik import JointPath
 from gesto.robots.arrays import frozen

@@ -10,6 +10,7 @@ import time as clock
 from dataclasses import dataclass
 
 import numpy as np
+
 from gesto.planning.errors import InvalidArgument
 from gesto.planning.profile import DesiredMotion
 from gesto.planning.tracking import Classifier, TrackingMetrics, median_metrics, tracking_metrics

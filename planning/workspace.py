@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from gesto.planning.cartesian import CartesianPath
 from gesto.planning.errors import UnreachablePath
 from gesto.planning.ik import (

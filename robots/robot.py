@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
+
 from gesto.robots.arrays import frozen
 from gesto.robots.errors import InvalidConfiguration, InvalidSpec, UnknownPlane
 from gesto.robots.spec import PLANE_NAMES, RobotSpec

@@ -27,7 +27,8 @@ from typing import Protocol
 import mujoco
 import mujoco.rollout
 import numpy as np
-from gesto.robots import cancellation
+
+from gesto import cancellation
 from gesto.robots.arrays import frozen
 from gesto.robots.controllers import controller_references
 from gesto.robots.errors import InvalidConfiguration, RobotError

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 import yaml
+
 from gesto.robots.arrays import frozen
 from gesto.robots.errors import InvalidSpec
 

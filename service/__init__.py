@@ -1,1 +1,3 @@
-"""gesto's composing layer: the CLI now, the HTTP service later. Nothing imports it."""
+"""gesto's composing layer: the pipeline and its document, the HTTP service, the command
+line and the paper's experiment (docs/architecture.md). Nothing of robots, planning or
+generative imports it."""

@@ -8,6 +8,7 @@ from fastapi import Depends
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.routing import APIRoute
 from fastapi_offline import FastAPIOffline
+
 from gesto.service import problems
 from gesto.service.dependencies import Admission
 from gesto.service.middleware import RequestGate

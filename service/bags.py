@@ -23,6 +23,7 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+
 from gesto.planning.errors import InvalidArgument
 
 TRAJECTORY_TOPIC = "/gesto/joint_trajectory"

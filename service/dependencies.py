@@ -9,7 +9,8 @@ from typing import Annotated
 import anyio
 import anyio.to_thread
 from fastapi import Depends, Request
-from gesto.robots.cancellation import Cancelled, CancelToken, cancellable
+
+from gesto.cancellation import Cancelled, CancelToken, cancellable
 from gesto.service.problems import ProblemError
 from gesto.service.resources import Loader, Resources
 from gesto.service.settings import Settings

@@ -8,6 +8,7 @@ Numbers keep ``DIGITS`` decimals (micro-radians and micrometres); joint position
 from __future__ import annotations
 
 import numpy as np
+
 from gesto.planning.retiming import TRAJECTORY_TOLERANCE
 from gesto.planning.tracking import tangential_speed
 from gesto.service.pipeline import Outcome, Request

@@ -17,11 +17,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from gesto import robots
 from gesto.planning.legible import MIN_LEGIBILITY, SLOW_DOWNS
 from gesto.robots.spec import PLANE_NAMES
 from gesto.service import pipeline
-
-from gesto import robots
 
 # The paper's figures for the real robots (its Sec. "Pearson Correlation Coefficient" and
 # "Maximum velocity"): median Pearson per robot and style, and what it says of the peaks.
@@ -31,7 +31,6 @@ PAPER = {
     ("icub", "not_careful"): ("above 0.98", "systematically below the desired peak"),
     ("icub", "careful"): ("high; ProfileC3 wider", "comparable with the desired peak"),
 }
-STYLES = ("careful", "not_careful")
 PROFILES_PER_STYLE = 3
 COLUMNS = (
     "mode", "robot", "plane", "profile", "style", "repetition", "seed", "desired_duration",

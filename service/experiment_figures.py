@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
 from gesto.robots.spec import PLANE_NAMES
 
 PLANE_COLORS = {"frontal": "tab:blue", "oblique": "tab:orange", "sagittal": "tab:green"}

@@ -18,11 +18,9 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
-from gesto.robots import Robot
 
 from gesto import planning
-
-STYLES = ("careful", "not_careful")
+from gesto.robots import Robot
 
 
 @dataclass(frozen=True)
@@ -242,10 +240,9 @@ def run(context: Context, request: Request, answer_limit: int | None = None) -> 
                          seed=request.seed,
                          classifier=context.judges[0], style=profile.style,
                          judge=context.judges[1], min_legibility=timing.min_legibility)
-    for stage in ("ik", "retime", "sampling", "simulation"):
+    for stage in ("ik", "retime", "trajectory_sampling", "simulation"):
         if stage in plan.timings:
-            key = "trajectory_sampling" if stage == "sampling" else stage
-            timings[key] = float(plan.timings[stage])
+            timings[stage] = float(plan.timings[stage])
     timings["total"] = time.perf_counter() - started
     check_answer_size(answer_bytes(request, robot.dof, plan.duration), limit, "the answer")
     return Outcome(request, profile, plan, robot.base_frame, timings)

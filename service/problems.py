@@ -15,11 +15,11 @@ import re
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
-from gesto.generative import GenerativeError
-from gesto.planning import PlanningError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from gesto import robots
+from gesto.generative import GenerativeError
+from gesto.planning import PlanningError
 
 PROBLEM_JSON = "application/problem+json"
 INVALID_REQUEST = "urn:gesto:problem:invalid-request"

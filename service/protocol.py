@@ -27,10 +27,11 @@ from __future__ import annotations
 
 import json
 
-from gesto.service.problems import PROBLEM_JSON, problem_body
-from gesto.service.settings import get_settings
 from uvicorn.protocols.http import h11_impl
 from uvicorn.protocols.http.h11_impl import H11Protocol
+
+from gesto.service.problems import PROBLEM_JSON, problem_body
+from gesto.service.settings import get_settings
 
 
 def _refusal(detail: str, type_: str):

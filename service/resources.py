@@ -9,12 +9,11 @@ import threading
 import time
 from dataclasses import dataclass, field
 
+from gesto import robots
 from gesto.generative import CarefulnessClassifier, Sampler
 from gesto.generative.style_judge import StyleJudge
 from gesto.robots import simulation
 from gesto.service.settings import Settings
-
-from gesto import robots
 
 log = logging.getLogger("gesto.service")
 

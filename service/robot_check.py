@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
 from gesto.robots import InvalidSpec, Robot, SpecProblem
 from gesto.robots.spec import load_spec
 
@@ -71,6 +72,7 @@ def check_spec_file(path: str | Path) -> SpecReport:
 def check_robot(robot: Robot, report: SpecReport | None = None) -> SpecReport:
     """The model and reach checks of a built robot."""
     import mujoco
+
     from gesto.planning.workspace import plane_reach
 
     report = report or SpecReport(robot.spec.file, robot.name, robot.dof)

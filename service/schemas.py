@@ -1,11 +1,11 @@
-"""Request and response bodies of the HTTP API (pydantic lives here and nowhere else)."""
+"""Request and response bodies of the HTTP API. pydantic lives in ``service`` only: here, in
+the settings and in the playground's two small bodies."""
 
 from __future__ import annotations
 
 import math
 from typing import Annotated, Literal
 
-from gesto.service.settings import get_settings
 from pydantic import (
     BaseModel,
     BeforeValidator,
@@ -15,6 +15,8 @@ from pydantic import (
     model_validator,
 )
 from typing_extensions import TypeAliasType
+
+from gesto.service.settings import get_settings
 
 # A TypeAliasType is one named schema in the spec (components/schemas/<its name>), so
 # generated clients get one type for it (`Style`), not one per field that uses it

@@ -141,6 +141,7 @@ def readme_answer() -> dict:
     """The README's request answered by the app (the shipped model), trimmed as its jq filter
     does."""
     from fastapi.testclient import TestClient
+
     from gesto.service.app import create_app
 
     with TestClient(create_app(wait=True)) as client:

@@ -59,6 +59,7 @@ import threading
 from dataclasses import dataclass, replace
 
 import numpy as np
+
 from gesto.planning.errors import InvalidArgument, RetimingFailed
 from gesto.planning.retiming.constraints import AccelerationRows
 from gesto.planning.retiming.grid import PathGrid

@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from gesto.planning.retiming.grid import PathGrid
 
 TINY_SLOPE = 1e-12  # [rad/m]: below this a joint does not move along the path

@@ -11,6 +11,7 @@ become feasible.
 from __future__ import annotations
 
 import numpy as np
+
 from gesto.planning.errors import InfeasibleProfile
 from gesto.planning.retiming.grid import PathGrid
 from gesto.planning.retiming.parametrization import PathParametrization

@@ -26,6 +26,7 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
+
 from gesto.planning.errors import InvalidArgument
 from gesto.planning.ik import JointPath
 from gesto.planning.profile import DesiredMotion

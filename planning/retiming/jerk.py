@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
 from gesto.planning.errors import InfeasibleProfile, RetimingFailed
 from gesto.planning.retiming.parametrization import PathParametrization, parametrize
 from gesto.planning.trajectory import sample_joints

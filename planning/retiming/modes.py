@@ -37,6 +37,8 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
+
+from gesto import cancellation
 from gesto.planning.errors import InvalidArgument, RetimingFailed
 from gesto.planning.ik import JointPath
 from gesto.planning.profile import DesiredMotion
@@ -62,7 +64,6 @@ from gesto.planning.retiming.usage import (
     limit_usage,
 )
 from gesto.planning.trajectory import JointTrajectory, check_control_rate, sample_trajectory
-from gesto.robots import cancellation
 from gesto.robots.arrays import frozen as _frozen
 
 MODES = ("closest", "time_optimal", "scaled", "exact")
@@ -223,7 +224,7 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
     trajectory = sample_trajectory(path, parametrization.duration, parametrization.position,
                                    parametrization.velocity, parametrization.acceleration_at,
                                    rate)
-    clock = _lap(timings, "sampling", clock)
+    clock = _lap(timings, "trajectory_sampling", clock)
     # Where a joint runs at a limit, against the limits the solve was held to (before any
     # slow-down for jerk, which leaves every joint below them).
     # (A stretch by c slows velocities by c and accelerations by c^2.)

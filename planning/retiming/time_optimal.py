@@ -24,13 +24,14 @@ import numpy as np
 import toppra
 import toppra.algorithm
 import toppra.constraint
-from gesto.planning.errors import RetimingFailed
-from gesto.planning.ik import JointPath
-from gesto.planning.retiming.grid import PathGrid
 from toppra.algorithm.algorithm import ParameterizationReturnCode
 from toppra.constants import MAX_TRIES, SMALL, TINY
 from toppra.interpolator import AbstractGeometricPath
 from toppra.solverwrapper.cy_seidel_solverwrapper import seidelWrapper
+
+from gesto.planning.errors import RetimingFailed
+from gesto.planning.ik import JointPath
+from gesto.planning.retiming.grid import PathGrid
 
 REST_CAP = 1e-14  # a cap below this fraction of the largest is rest (the profile's rest is 0)
 

@@ -17,6 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from gesto.planning.retiming.constraints import AccelerationRows, VelocityLimit
 from gesto.planning.retiming.grid import PathGrid
 

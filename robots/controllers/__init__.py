@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from gesto.robots.controllers import franka, icub, rsdk, ur
 from gesto.robots.spec import ControllerSpec
 

@@ -77,6 +77,7 @@ aborted for tracking error), and whatever limits the firmware puts on servoj's a
 from __future__ import annotations
 
 import numpy as np
+
 from gesto.robots.controllers.franka import sample_splines
 
 JOINT_IGNORE_SPEED = 20.0  # [rad/s], external_control.urscript

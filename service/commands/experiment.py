@@ -35,12 +35,13 @@ def register(subparsers) -> None:
 
 def run_experiment(args: argparse.Namespace) -> int:
     check_names(args)  # misspelt robots or planes are refused before the models load
+    from tqdm import tqdm
+
     from gesto.generative import CarefulnessClassifier, Sampler
     from gesto.generative.style_judge import StyleJudge
     from gesto.planning.validation import check_repetitions
     from gesto.service import experiment
     from gesto.service.resources import single_threaded_kernels
-    from tqdm import tqdm
 
     repetitions = check_repetitions(args.repetitions)
     single_threaded_kernels()  # the service's kernels: the same profiles for a seed

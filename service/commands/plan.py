@@ -24,7 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-STYLES = ("careful", "not_careful")
+from gesto.styles import STYLES
+
 # planning.MODES, spelled out so that building the CLI does not import the planner (a test
 # checks they agree).
 MODES = ("closest", "time_optimal", "scaled", "exact", "legible")
@@ -64,7 +65,7 @@ def register(subparsers) -> None:
                              "spec's start configuration)")
     parser.add_argument("--orientation", default="hold", choices=("hold", "free"),
                         help="hold the hand's orientation at start (default) or leave it free")
-    parser.add_argument("--style", default="careful", choices=STYLES,
+    parser.add_argument("--style", default="careful", choices=sorted(STYLES),
                         help="style to sample (default: careful)")
     parser.add_argument("--seed", type=int, default=0, help="sampling seed (default: 0)")
     parser.add_argument("--carefulness", type=float, default=None,

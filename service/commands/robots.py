@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from gesto.service.robot_info import describe
+
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
@@ -31,72 +33,6 @@ def register(subparsers) -> None:
     reach.add_argument("--refine", type=int, default=100, help="local search trials on the best")
     reach.add_argument("--seed", type=int, default=0)
     reach.set_defaults(func=run_reach)
-
-
-def controller_info(controller) -> dict:
-    from gesto.robots.controllers.icub import execution_time
-
-    effective = None
-    if controller.trajectory_time is not None:
-        effective = execution_time(controller.trajectory_time, 1.0 / controller.rate)
-    return {
-        "kind": controller.kind,
-        "rate": controller.rate,
-        "trajectory_time": effective,
-        "interpolation": controller.interpolation,
-        "feed_forward": controller.feed_forward,
-        "lookahead_time": controller.lookahead_time,
-        "gain": controller.gain,
-    }
-
-
-def describe(robot) -> dict:
-    """A robot as plain JSON-able data: joints with limits, start configuration, planes."""
-    limits = robot.limits
-    return {
-        "name": robot.name,
-        "description": robot.spec.description,
-        "end_effector_frame": robot.spec.end_effector_frame,
-        "joints": [
-            {
-                "name": name,
-                "position_lower": float(limits.position_lower[i]),
-                "position_upper": float(limits.position_upper[i]),
-                "velocity": float(limits.velocity[i]),
-                "acceleration": float(limits.acceleration[i]),
-                "jerk": None if limits.jerk is None or not np.isfinite(limits.jerk[i])
-                else float(limits.jerk[i]),
-                "effort": float(limits.effort[i]),
-                "start": float(robot.start_configuration[i]),
-            }
-            for i, name in enumerate(robot.joint_names)
-        ],
-        "planes": {
-            name: {
-                "direction": plane.direction.tolist(),
-                "center": plane.center.tolist(),
-                "length": plane.length,
-            }
-            for name, plane in robot.planes.items()
-        },
-        "controller": controller_info(robot.spec.controller),
-        "hand_start": hand_pose(robot, robot.start_configuration),
-        "reach": reach_info(robot),
-    }
-
-
-def hand_pose(robot, q) -> dict:
-    pose = robot.fk(q)
-    return {"position": pose[:3, 3].tolist(), "rotation": pose[:3, :3].tolist()}
-
-
-def reach_info(robot) -> dict:
-    from gesto.planning.goals import reach, reach_box
-
-    lower, upper = reach_box(robot)
-    center, radius = reach(robot)
-    return {"box_lower": lower.tolist(), "box_upper": upper.tolist(),
-            "sphere_center": center.tolist(), "sphere_radius": radius}
 
 
 def _text(info: dict) -> str:
@@ -158,9 +94,8 @@ def run_check(args: argparse.Namespace) -> int:
 
 
 def _robot_from(name_or_file: str):
-    from gesto.robots.spec import load_spec
-
     from gesto import robots
+    from gesto.robots.spec import load_spec
 
     if name_or_file.endswith((".yaml", ".yml")):
         return robots.Robot(load_spec(name_or_file, Path(name_or_file).parent))
@@ -174,10 +109,10 @@ def run_reach(args: argparse.Namespace) -> int:
         args.robot = robot_name(args.robot)  # a misspelt name is refused before any import
     import dataclasses
 
-    from gesto.planning.workspace import evaluate, plane_reach, refine, search_start
     from tqdm import tqdm
 
     from gesto import robots
+    from gesto.planning.workspace import evaluate, plane_reach, refine, search_start
 
     robot = _robot_from(args.robot)
     if args.samples > 0:

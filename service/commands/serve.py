@@ -24,6 +24,7 @@ def run_serve(args: argparse.Namespace) -> int:
     import os
 
     import uvicorn
+
     from gesto.service.protocol import GestoH11Protocol
     from gesto.service.settings import Settings
 

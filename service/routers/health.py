@@ -6,6 +6,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Depends
 from fastapi.responses import JSONResponse
+
 from gesto.service.dependencies import get_loader
 from gesto.service.resources import Loader
 from gesto.service.schemas import Health, Readiness, SpecProblemInfo

@@ -17,9 +17,10 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
+from pydantic import BaseModel, ConfigDict, Field
+
 from gesto.service.dependencies import Ready
 from gesto.service.problems import ProblemError
-from pydantic import BaseModel, ConfigDict, Field
 
 PAGE_DIR = Path(__file__).parents[1] / "playground"
 ASSETS = {"playground.js": "text/javascript; charset=utf-8",

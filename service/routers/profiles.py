@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 
 from fastapi import APIRouter, Request
+
 from gesto.service.dependencies import Ready, compute
 from gesto.service.observability import observe_stages
 from gesto.service.schemas import Profile, ProfileList, ProfileRequest, problem_responses

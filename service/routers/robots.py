@@ -5,8 +5,9 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, Path
-from gesto.service.commands.robots import describe
+
 from gesto.service.dependencies import Ready
+from gesto.service.robot_info import describe
 from gesto.service.schemas import (
     NAME_LENGTH,
     ForwardKinematicsRequest,
@@ -46,7 +47,7 @@ def forward_kinematics(name: Annotated[str, Path(max_length=NAME_LENGTH)],
     """Where the hand is at the joint positions ``start`` (the same object a trajectory
     request's ``start`` takes): position and rotation in the base frame."""
     from gesto.planning.goals import check_start
-    from gesto.service.commands.robots import hand_pose
+    from gesto.service.robot_info import hand_pose
 
     robot = resources.robot(name)
     return HandPose(**hand_pose(robot, check_start(robot, body.start)))

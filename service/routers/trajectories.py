@@ -8,7 +8,9 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import Response
-from gesto.robots import cancellation
+from pydantic import ValidationError
+
+from gesto import cancellation, robots
 from gesto.service import pipeline
 from gesto.service.dependencies import Ready, compute
 from gesto.service.document import document
@@ -26,9 +28,6 @@ from gesto.service.schemas import (
     TrajectoryResponse,
     problem_responses,
 )
-from pydantic import ValidationError
-
-from gesto import robots
 
 router = APIRouter(prefix="/v1/trajectories", tags=["trajectories"])
 

@@ -30,10 +30,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy.special import ndtr
+
 from gesto.generative.features import crossing_span
 from gesto.generative.recordings import ANNOTATION, COLUMNS, load_annotation
 from gesto.generative.synthesize import SynthesisConfig
-from scipy.special import ndtr
 
 PARTICIPANTS = ("P01", "P02", "P03")
 TRIALS = (1, 2, *range(17, 25))

@@ -7,6 +7,7 @@ import copy
 
 import numpy as np
 import pytest
+
 from gesto.generative import InvalidCheckpoint, InvalidDataset, Sampler
 from gesto.generative.amplitude import AmplitudeCalibration, PeakModel, fit_calibration
 from gesto.generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint, save_checkpoint
@@ -189,8 +190,9 @@ def test_fit_calibration_fits_each_style_from_its_own_draws():
 
 
 def test_the_peak_law_figure_is_a_png_another_library_reads(tmp_path):
-    from gesto.generative import figures
     from matplotlib.image import imread
+
+    from gesto.generative import figures
 
     real = {style: _draw(TRUE, 200, seed=10) for style in ("not_careful", "careful")}
     draws = {"model": {style: _draw(OTHER, 300, seed=11) for style in real}}

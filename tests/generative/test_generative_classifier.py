@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from gesto.generative import CarefulnessClassifier, InvalidProfile
 from gesto.generative.checkpoint import SHIPPED_CHECKPOINTS, load_checkpoint
 from gesto.generative.classifier import FEATURES, batch_features, features, fit_classifier

@@ -7,6 +7,7 @@ import json
 
 import numpy as np
 import pytest
+
 from gesto.generative import Sampler
 from gesto.generative.dataset import load_dataset, write_dataset
 from gesto.service.cli import main

@@ -6,6 +6,7 @@ import gzip
 
 import numpy as np
 import pytest
+
 from gesto.generative.dataset import DEFAULT_DATASET, Movement, load_dataset, write_dataset
 from gesto.generative.errors import InvalidDataset
 from gesto.generative.synthesize import COUNTS, synthesize_dataset

@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+
 from gesto.generative import evaluate as E
 from gesto.generative import judges as J
 from gesto.generative.baselines import MinimumJerkBells, Replay, Synthesizer, minimum_jerk

@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import torch
+
 from gesto.generative import InvalidCheckpoint, InvalidDataset, Sampler
 from gesto.generative.checkpoint import load_checkpoint, save_checkpoint
 from gesto.generative.dataset import load_dataset

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+
 from gesto.generative import judges as J
 from gesto.generative.baselines import minimum_jerk
 

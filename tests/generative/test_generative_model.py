@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import torch
+
 from gesto.generative.model import (
     ModelConfig,
     Networks,

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from gesto.generative import InvalidCarefulness, InvalidProfile, SpeedProfile, UnknownStyle
 from gesto.generative.features import resample, rest_to_rest, shape_on_unit_time, summary
 

@@ -7,6 +7,7 @@ import threading
 
 import numpy as np
 import pytest
+
 from gesto.generative import (
     InvalidCarefulness,
     InvalidSampleCount,
@@ -136,6 +137,7 @@ def test_draws_not_at_rest_or_read_as_the_other_style_are_drawn_again(sampler):
     # rest at both ends and read as its style; then every draw is scaled by the peak
     # calibration (tests/generative/test_generative_amplitude.py), which neither check reads.
     import torch
+
     from gesto.generative.sample import REST_LIMIT, at_rest
 
     style_filter = sampler._style_filter
@@ -165,6 +167,7 @@ def test_the_style_filter_fades_out_towards_the_middle_carefulness(sampler):
     # The threshold is 0.7 |2c - 1|: nothing is filtered at c = 0.5, so a carefulness
     # between the styles draws from the model itself; at c = 0.75 half the threshold.
     import torch
+
     from gesto.generative.sample import at_rest, redraw_until_accepted
 
     middle = sampler.sample_arrays(0.5, 500, seed=8)

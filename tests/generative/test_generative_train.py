@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+
 from gesto.generative import CheckpointNotFound, InvalidCheckpoint, InvalidDataset, Sampler
 from gesto.generative.checkpoint import load_checkpoint, save_checkpoint
 from gesto.generative.dataset import load_dataset

@@ -12,6 +12,8 @@ import time
 
 import numpy as np
 import pytest
+from scipy.signal import savgol_filter
+
 from gesto.generative import InvalidProfile, UnknownStyle
 from gesto.generative.classifier import FEATURES as CLASSIFIER_FEATURES
 from gesto.generative.errors import InvalidDataset
@@ -23,7 +25,6 @@ from gesto.generative.style_judge import (
     feature_matrix,
     human_split,
 )
-from scipy.signal import savgol_filter
 
 DT = 1 / 22
 

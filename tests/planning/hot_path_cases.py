@@ -70,9 +70,8 @@ def profile(name: str):
 
 def run(case) -> dict[str, np.ndarray]:
     """The plan of one case, validated with two perturbed repetitions: what is stored."""
-    from gesto.planning import plan
-
     from gesto import robots
+    from gesto.planning import plan
 
     robot, goal, shape, mode = case
     arm = robots.get_robot(robot)

@@ -8,15 +8,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from gesto import robots
 from gesto.planning import cartesian_path, joint_path, rescale, retime
 from gesto.planning.errors import InfeasibleProfile
 from gesto.planning.retiming.parametrization import parametrize
 
-from gesto import robots
-
 ROBOTS = tuple(robots.list_robots())  # every shipped robot
 PLANES = ("frontal", "sagittal", "oblique")
-STYLES = ("careful", "not_careful")
 DT = 1.0 / 22.0  # the dataset's sample period
 
 

@@ -6,10 +6,10 @@ import json
 
 import numpy as np
 import pytest
-from gesto.service.cli import main
-from gesto.service.commands import plan as command
 
 from gesto import planning
+from gesto.service.cli import main
+from gesto.service.commands import plan as command
 from tests.planning.planning_cases import lognormal, minimum_jerk
 
 

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from gesto.planning.retiming import build_closest, solve_closest
 from gesto.planning.retiming.constraints import AccelerationLimit, VelocityLimit
 from gesto.planning.retiming.grid import build_grid
 from gesto.planning.retiming.parametrization import parametrize
 from gesto.planning.retiming.time_optimal import time_optimal
-
 from tests.planning.planning_cases import lognormal, minimum_jerk
 
 

@@ -14,14 +14,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from gesto.planning import joint_path, retime
-from gesto.planning.cartesian import line_to
-from gesto.planning.profile import rescale
-from gesto.planning.retiming import build_grid, dense_usage, modes, parametrize
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from gesto import robots
+from gesto.planning import joint_path, retime
+from gesto.planning.cartesian import line_to
+from gesto.planning.profile import rescale
+from gesto.planning.retiming import build_grid, dense_usage, modes, parametrize
 from tests.planning.planning_cases import PLANES, ROBOTS, Case, case_for
 from tests.planning.test_planning_edges import check_plan
 

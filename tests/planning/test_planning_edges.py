@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
 from gesto.planning import RetimeStatus, retime
 from gesto.planning.errors import InfeasibleProfile
 from gesto.planning.profile import MAX_PLANNED_SAMPLES
 from gesto.planning.retiming import MODES, TRAJECTORY_TOLERANCE, closest, dense_usage
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
-
 from tests.planning.planning_cases import ROBOTS, Profile, case_for, check_jerk_slowdown
 
 

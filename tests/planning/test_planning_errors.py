@@ -7,11 +7,11 @@ import re
 
 import numpy as np
 import pytest
+
+from gesto import robots
 from gesto.planning import plan, rescale, retime
 from gesto.planning.errors import InvalidArgument, PlanningError, UnreachablePath
 from gesto.robots import UnknownPlane
-
-from gesto import robots
 from tests.planning.planning_cases import Profile, minimum_jerk
 
 PROFILE = minimum_jerk(3.0)

@@ -8,6 +8,10 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from gesto import planning, robots
 from gesto.planning import cartesian_path, joint_path
 from gesto.planning.cartesian import CurvePath
 from gesto.planning.errors import InvalidArgument, UnreachablePath
@@ -15,10 +19,6 @@ from gesto.planning.goals import reach
 from gesto.planning.ik import rotation_error
 from gesto.planning.metrics import pearson
 from gesto.planning.retiming import TRAJECTORY_TOLERANCE
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
-
-from gesto import planning, robots
 
 ROBOTS = tuple(robots.list_robots())
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from gesto.planning.errors import RetimingFailed
 from gesto.planning.retiming.constraints import AccelerationLimit, VelocityLimit
 from gesto.planning.retiming.grid import build_grid
 from gesto.planning.retiming.parametrization import parametrize
-
 from tests.planning.planning_cases import Profile, minimum_jerk
 
 

@@ -8,11 +8,11 @@ import dataclasses
 
 import numpy as np
 import pytest
+
+from gesto import robots
 from gesto.planning import plan
 from gesto.planning.errors import InfeasibleProfile
 from gesto.robots.controllers import franka
-
-from gesto import robots
 from tests.planning.planning_cases import Profile, minimum_jerk
 
 

@@ -10,6 +10,8 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+
+from gesto import planning
 from gesto.planning import legible
 from gesto.planning.errors import InvalidArgument
 from gesto.planning.legibility import desired_speed, legibility, read
@@ -19,8 +21,6 @@ from gesto.planning.retiming.modes import FEASIBLE
 from gesto.planning.retiming.usage import dense_usage, interior_points
 from gesto.planning.tracking import executed_speed
 from gesto.robots.simulation import Perturbation, simulate_batch
-
-from gesto import planning
 from tests.planning.planning_cases import case_for
 
 

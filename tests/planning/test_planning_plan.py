@@ -6,10 +6,10 @@ import re
 
 import numpy as np
 import pytest
+
 from gesto.planning import RetimeStatus, plan, retime
 from gesto.planning.metrics import distortion, pearson
 from gesto.robots import get_robot
-
 from tests.planning.planning_cases import lognormal, minimum_jerk
 
 
@@ -28,7 +28,7 @@ def test_a_plan_of_a_feasible_profile(baxter_frontal):
     assert all(0 < v < 1 for v in d.peak_velocity_fraction)
     assert all(0 < a < 1 for a in d.peak_acceleration_fraction)
     assert result.warnings == ()
-    assert set(result.timings) >= {"ik", "retime", "sampling", "total"}
+    assert set(result.timings) >= {"ik", "retime", "trajectory_sampling", "total"}
     assert all(t >= 0 for t in result.timings.values())
     assert result.timings["total"] == pytest.approx(sum(v for k, v in result.timings.items()
                                                         if k != "total"))

@@ -9,6 +9,7 @@ import pytest
 import toppra
 import toppra.algorithm
 import toppra.constraint
+
 from gesto.planning import RetimeStatus, plan, retime
 from gesto.planning.errors import InfeasibleProfile
 from gesto.planning.retiming import build_closest, modes, solve_closest
@@ -17,8 +18,8 @@ from gesto.planning.retiming.grid import build_grid
 from gesto.planning.retiming.parametrization import parametrize
 from gesto.planning.retiming.time_optimal import time_optimal
 from gesto.planning.retiming.usage import dense_usage
-
-from tests.planning.planning_cases import STYLES, check_jerk_slowdown, lognormal, minimum_jerk
+from gesto.styles import STYLES
+from tests.planning.planning_cases import check_jerk_slowdown, lognormal, minimum_jerk
 
 LIMIT_TOLERANCE = 0.01  # the 1%
 LINE_TOLERANCE = 1e-3  # [m]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from gesto.planning import cartesian_path, joint_path, rescale
 from gesto.planning.ik import (
     ORIENTATION_TOLERANCE,
@@ -14,7 +15,6 @@ from gesto.planning.ik import (
     rotation_error,
     solve_pose,
 )
-
 from tests.planning.planning_cases import minimum_jerk
 
 

@@ -6,14 +6,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from gesto.planning.retiming.grid import build_grid
 from gesto.planning.retiming.time_optimal import (
     parametrize_from_rest,
     seidel_solver,
     toppra_instance,
 )
-
-from tests.planning.planning_cases import STYLES
+from gesto.styles import STYLES
 
 
 def _pair(case, style, cap_scale):

@@ -4,6 +4,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+
 from gesto.planning.profile import rescale
 from gesto.planning.tracking import (
     FILTER_WINDOW,

@@ -7,9 +7,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from gesto.robots.controllers import franka, ur
 from scipy.interpolate import BPoly
 from scipy.linalg import expm
+
+from gesto.robots.controllers import franka, ur
 
 DT = franka.K_DELTA_T
 

@@ -2,9 +2,8 @@
 
 import json
 
-from gesto.service.cli import main
-
 from gesto import robots
+from gesto.service.cli import main
 
 
 def test_robots_json(capsys):

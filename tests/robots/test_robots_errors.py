@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from gesto.robots.robot import Robot
-from gesto.robots.spec import SPEC_DIR, load_spec
 
 from gesto import robots
+from gesto.robots.robot import Robot
+from gesto.robots.spec import SPEC_DIR, load_spec
 
 
 def test_unknown_robot_lists_the_known_ones():

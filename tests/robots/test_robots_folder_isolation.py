@@ -11,10 +11,10 @@ from pathlib import Path
 
 import pytest
 import yaml
-from gesto.robots.spec import MAX_ALIASES, MAX_SPEC_BYTES, load_spec
-from gesto.service.robot_check import check_spec_file
 
 from gesto import robots
+from gesto.robots.spec import MAX_ALIASES, MAX_SPEC_BYTES, load_spec
+from gesto.service.robot_check import check_spec_file
 
 EXAMPLE = Path(__file__).parent / "specs" / "ur5.yaml"
 SHIPPED = ["baxter", "icub", "panda", "ur5e"]

@@ -3,9 +3,9 @@
 import mujoco
 import numpy as np
 import pytest
-from gesto.robots.mujoco_model import SITE_NAME
 
 from gesto import robots
+from gesto.robots.mujoco_model import SITE_NAME
 
 NAMES = robots.list_robots()
 

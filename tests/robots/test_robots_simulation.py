@@ -4,6 +4,8 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+
+from gesto import robots
 from gesto.robots import simulation
 from gesto.robots.controllers import controller_references
 from gesto.robots.simulation import (
@@ -13,8 +15,6 @@ from gesto.robots.simulation import (
     simulate,
     simulate_repetitions,
 )
-
-from gesto import robots
 
 
 def still(robot, duration=2.0, rate=100.0):
@@ -196,7 +196,7 @@ def test_a_repetition_is_the_same_whatever_group_it_rolls_out_in(name, monkeypat
 
 
 def test_a_cancelled_computation_stops_before_its_roll_out():
-    from gesto.robots import cancellation
+    from gesto import cancellation
 
     robot = robots.get_robot("ur5e")
     token = cancellation.CancelToken()

@@ -12,11 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+
+from gesto import robots
 from gesto.robots.spec import load_spec
 from gesto.service.cli import main
 from gesto.service.robot_check import check_spec_file
-
-from gesto import robots
 
 EXAMPLE = Path(__file__).parent / "specs" / "ur5.yaml"
 

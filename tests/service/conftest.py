@@ -5,6 +5,7 @@ from pathlib import Path
 
 import pytest
 from fastapi.testclient import TestClient
+
 from gesto.generative.checkpoint import DEFAULT_CHECKPOINT
 from gesto.service.app import create_app
 from gesto.service.settings import Settings

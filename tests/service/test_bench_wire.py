@@ -6,10 +6,10 @@ import json
 
 import httpx
 import pytest
-from gesto.service.localserver import serve
 
 from bench.load import run_load
 from bench.wire import AsyncWireClient, WireClient, WireError
+from tests.localserver import serve
 
 PROFILE = {"style": "careful", "n": 2, "seed": 5}
 

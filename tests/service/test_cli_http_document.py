@@ -8,9 +8,9 @@ import json
 
 import numpy as np
 import pytest
-from gesto.service.cli import main
 
 from gesto import robots
+from gesto.service.cli import main
 
 pytestmark = pytest.mark.slow
 PROFILE = {"dt": 0.05, "speed": [float(v) for v in np.sin(np.linspace(0, np.pi, 40)) ** 2]}

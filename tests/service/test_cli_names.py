@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+
 from gesto.robots.spec import SPEC_DIR
 from gesto.service.cli import GestoParser, build_parser, join_negative_values, main
 

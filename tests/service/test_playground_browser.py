@@ -24,7 +24,8 @@ from pathlib import Path
 
 import httpx
 import pytest
-from gesto.service.localserver import serve
+
+from tests.localserver import serve
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMEDRIVER = "/usr/bin/chromedriver"

@@ -7,6 +7,7 @@ import time
 
 import pytest
 from fastapi.testclient import TestClient
+
 from gesto.service import pipeline
 from gesto.service.app import create_app
 from gesto.service.schemas import TrajectoryRequest

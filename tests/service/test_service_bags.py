@@ -10,11 +10,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
+
 from gesto.service import bags, document, pipeline
 from gesto.service.cli import main
 from gesto.service.schemas import TrajectoryRequest
-from rosbags.rosbag2 import Reader
-from rosbags.typesys import Stores, get_typestore
 
 STORE = get_typestore(Stores.ROS2_HUMBLE)
 REQUEST = {"robot": "baxter", "plane": "frontal", "style": "careful", "seed": 0}

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import httpx
 import pytest
-from gesto.service.localserver import serve
+
+from tests.localserver import serve
 
 pytestmark = pytest.mark.slow
 BODY_TIMEOUT = 2.0

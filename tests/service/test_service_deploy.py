@@ -11,7 +11,8 @@ from pathlib import Path
 import httpx
 import pytest
 import yaml
-from gesto.service.localserver import free_port, nginx_conf, serve, wait_ready
+
+from tests.localserver import free_port, nginx_conf, serve, wait_ready
 
 ROOT = Path(__file__).parents[2]
 PROXY = ROOT / "deploy" / "nginx" / "gesto-proxy.conf"
@@ -251,10 +252,11 @@ def _written(settings, *chunks: bytes) -> list[bytes]:
     (received one after the other), empty writes left out."""
     import asyncio
 
-    from gesto.service.app import create_app
-    from gesto.service.protocol import GestoH11Protocol
     from uvicorn.config import Config
     from uvicorn.server import ServerState
+
+    from gesto.service.app import create_app
+    from gesto.service.protocol import GestoH11Protocol
 
     class Transport(asyncio.Transport):
         def __init__(self):

@@ -7,10 +7,10 @@ import json
 
 import httpx
 import pytest
-from gesto.service.localserver import serve
-from gesto.service.settings import Settings
 
 from gesto import robots
+from gesto.service.settings import Settings
+from tests.localserver import serve
 
 BASE = {"robot": "baxter", "plane": "frontal", "style": "careful", "validate": False}
 NON_FINITE = ["NaN", "Infinity", "-Infinity", "1e309"]
@@ -120,9 +120,8 @@ def test_the_cli_answers_with_messages_not_tracebacks(tmp_path, capsys):
 
 
 def test_the_python_api_names_a_wrong_argument():
-    from gesto.planning.errors import InvalidArgument
-
     from gesto import planning
+    from gesto.planning.errors import InvalidArgument
 
     for args in (("baxter", "frontal", None), ("baxter", "frontal", [0.0, 1.0, 0.0]),
                  (None, "frontal", None)):
@@ -161,6 +160,7 @@ def test_a_timed_out_computation_stops_within_a_second(model_path):
     import time
 
     from fastapi.testclient import TestClient
+
     from gesto.service.app import create_app
     from gesto.service.settings import Settings
 
@@ -184,6 +184,7 @@ def test_an_overloaded_worker_answers_503_with_retry_after(model_path):
     from concurrent.futures import ThreadPoolExecutor
 
     from fastapi.testclient import TestClient
+
     from gesto.service.app import create_app
     from gesto.service.settings import Settings
 
@@ -230,6 +231,7 @@ def test_smaller_http_faults_get_their_own_status(client, settings):
 
 def test_authentication_comes_before_the_body(model_path):
     from fastapi.testclient import TestClient
+
     from gesto.service.app import create_app
     from gesto.service.settings import Settings
 
@@ -264,6 +266,7 @@ def test_the_spec_states_auth_and_the_bounds_it_enforces():
 def test_the_spec_says_exactly_one_source_of_profile():
     """Validated by jsonschema_rs (schemathesis's validator) against the served spec."""
     import jsonschema_rs
+
     from gesto.service.app import create_app
 
     spec = create_app().openapi()
@@ -307,8 +310,9 @@ def test_silent_half_sent_and_idle_connections_are_closed(model_path):
 def test_the_service_simulates_repetitions_on_one_thread_unless_told(client, monkeypatch):
     """Requests run in parallel already; roll-out threads on top cost a loaded server
     throughput, so the service keeps them to ``GESTO_PHYSICS_THREADS`` (1 by default)."""
-    from gesto.robots import simulation
     from pydantic import ValidationError
+
+    from gesto.robots import simulation
 
     assert simulation.PHYSICS_THREADS == 1  # set when the service loaded its resources
     monkeypatch.setenv("GESTO_PHYSICS_THREADS", "3")

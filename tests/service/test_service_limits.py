@@ -2,6 +2,7 @@
 
 import pytest
 from fastapi.testclient import TestClient
+
 from gesto.service.app import create_app
 from gesto.service.resources import Loader
 from gesto.service.settings import Settings

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import httpx
 import pytest
-from gesto.service.localserver import serve
+
+from tests.localserver import serve
 
 ROOT = Path(__file__).parents[2]
 

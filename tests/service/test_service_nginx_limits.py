@@ -14,7 +14,8 @@ from pathlib import Path
 
 import httpx
 import pytest
-from gesto.service.localserver import free_port, nginx_conf, serve, wait_ready
+
+from tests.localserver import free_port, nginx_conf, serve, wait_ready
 
 NGINX = shutil.which("nginx") or "/usr/sbin/nginx"
 pytestmark = [pytest.mark.slow, pytest.mark.skipif(

@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 
 import pytest
+
 from gesto.service.problems import MAX_QUOTE, json_position, quote_json, request_text
 
 BASE = {"robot": "baxter", "plane": "frontal", "style": "careful", "validate": False}

@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import httpx
 import pytest
+
 from gesto.service import schemas
-from gesto.service.localserver import serve
 from gesto.service.settings import REQUEST_LIMITS, Settings
+from tests.localserver import serve
 
 ITEM = {"robot": "ur5e", "plane": "frontal", "validate": False,
         "profile": {"dt": 0.1, "speed": [0.0, 0.2, 0.3, 0.2, 0.0]}}

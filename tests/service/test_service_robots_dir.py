@@ -8,7 +8,8 @@ import urllib.request
 from pathlib import Path
 
 import yaml
-from gesto.service.localserver import serve
+
+from tests.localserver import serve
 
 EXAMPLE = Path(__file__).parents[1] / "robots" / "specs" / "ur5.yaml"
 

@@ -4,9 +4,10 @@ with the response and with its columnar form."""
 
 import numpy as np
 import pytest
-from gesto.service.document import seconds_nanoseconds
 from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.base import Nodetype
+
+from gesto.service.document import seconds_nanoseconds
 
 REQUEST = {"robot": "icub", "plane": "oblique", "style": "careful", "seed": 3,
            "validate": False}
