@@ -16,6 +16,8 @@ COPY robots ./robots
 COPY planning ./planning
 COPY generative ./generative
 COPY service ./service
+COPY cli ./cli
+COPY experiment ./experiment
 RUN pip install --no-deps --no-build-isolation . && pip check \
     && python -c "import gesto.service.app"
 

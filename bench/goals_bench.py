@@ -55,8 +55,8 @@ def main() -> None:
     if args.bell:
         profiles = [BELL]
     else:
+        from gesto import experiment
         from gesto.generative import Sampler
-        from gesto.service import experiment
 
         profiles = list(experiment.profiles(Sampler.load(), 0).values())
     print("| robot | plane lines [ms] | 0.5 m target paths [ms] | ratio | lines [ms/m] | "

@@ -14,11 +14,10 @@ import argparse
 import statistics
 import time
 
-from gesto import planning, robots
+from gesto import experiment, planning, robots
 from gesto.generative import CarefulnessClassifier, Sampler
 from gesto.generative.style_judge import StyleJudge
 from gesto.robots.spec import PLANE_NAMES
-from gesto.service import experiment
 from gesto.service.resources import unreadable_as_nan
 
 

@@ -28,8 +28,8 @@ def main() -> None:
     parser.add_argument("--starts", type=int, default=30)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
+    from gesto import experiment
     from gesto.generative import Sampler
-    from gesto.service import experiment
 
     profiles = experiment.profiles(Sampler.load(), 0)
     print("| robot | retimings | failed | stretched | worst velocity use | worst acceleration "

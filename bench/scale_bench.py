@@ -69,7 +69,7 @@ def kill_one_mid_run(model: Path, duration: float) -> dict:
             time.sleep(duration * 0.2)
             env = {**os.environ, "GESTO_MODEL_PATH": str(model), "GESTO_LOG_LEVEL": "warning"}
             timeline["restarted"] = subprocess.Popen(
-                [sys.executable, "-m", "gesto.service.cli", "serve", "--port", str(ports[0])],
+                [sys.executable, "-m", "gesto.cli", "serve", "--port", str(ports[0])],
                 env=env, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
             timeline["restarted_at_s"] = round(time.monotonic() - started, 1)
 

@@ -74,13 +74,8 @@ def check_seed(seed: object) -> int:
     return _bounded_integer(seed, "seed", 0, 2**63 - 1, InvalidSeed)
 
 
-def _draw(
-    nets: Networks,
-    normalization: Normalization,
-    carefulness: float,
-    n: int,
-    generator: torch.Generator,
-) -> tuple[np.ndarray, np.ndarray]:
+def _draw(nets: Networks, normalization: Normalization, carefulness: float, n: int,
+          generator: torch.Generator) -> tuple[np.ndarray, np.ndarray]:
     """One pass of the networks: ``n`` padded samples and their lengths (see ``generate``)."""
     config = nets.config
     with torch.inference_mode():

@@ -1,3 +1,3 @@
-"""gesto's composing layer: the pipeline and its document, the HTTP service, the command
-line and the paper's experiment (docs/architecture.md). Nothing of robots, planning or
-generative imports it."""
+"""gesto's composing layer: the pipeline and its document, and the HTTP service over them
+(docs/architecture.md). The command line and the experiment are adapters beside it; nothing
+of robots, planning or generative imports it."""

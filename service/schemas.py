@@ -543,9 +543,9 @@ class Tracking(BaseModel):
     path_deviation: float = Field(description="[m]")
     torque_fraction: float | None
     torque_joint: str
-    limits_exceeded: list[LimitPassed] = Field(
-        description="every joint limit the simulated execution passed (also named in the "
-                    "response's warnings); empty when it kept within them all")
+    limits_exceeded: list[LimitPassed] = Field(description="every joint limit the simulated "
+                                               "execution passed (also named in the "
+                                               "response's warnings); empty if none")
     legibility: float | None = Field(
         description="P(requested style) of the executed speed, by the classifier")
     legibility_style_judge: float | None = Field(

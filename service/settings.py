@@ -49,13 +49,14 @@ class Settings(BaseSettings):
                                  "computations already run in parallel")
     max_connections: int = Field(256, ge=1, description="open connections per worker process "
                                  "(uvicorn limit_concurrency); beyond them: 503")
-    max_client_connections: int = Field(32, ge=0, description="open connections one client "
-                                        "address may hold, per worker process; beyond them: "
-                                        "503 and closed; 0: no cap (behind a balancer, which "
-                                        "caps them itself)")
-    body_timeout: float = Field(10.0, gt=0, description="a request body not received whole "
-                                "this many seconds after its head is answered 408 and its "
-                                "connection closed")
+    max_client_connections: int = Field(
+        32, ge=0,
+        description="open connections one client address may hold, per worker process; beyond "
+                    "them: 503 and closed; 0: no cap (behind a balancer, which caps them)")
+    body_timeout: float = Field(
+        10.0, gt=0,
+        description="a request body not received whole this many seconds after its head is "
+                    "answered 408 and its connection closed")
     keep_alive: float = Field(5.0, gt=0, description="idle keep-alive connections are closed "
                               "after this many seconds")
     header_timeout: float = Field(10.0, gt=0, description="a connection that has not sent a "

@@ -59,7 +59,7 @@ def serve(model_path: Path, port: int | None = None, workers: int = 1, env: dict
         scratch.close()
     output = open(log, "w") if log else subprocess.DEVNULL  # noqa: SIM115
     process = subprocess.Popen(
-        [sys.executable, "-m", "gesto.service.cli", "serve", "--port", str(port),
+        [sys.executable, "-m", "gesto.cli", "serve", "--port", str(port),
          "--workers", str(workers)],
         env=environment, stdout=output, stderr=subprocess.STDOUT,
         cwd=Path(__file__).parents[1])

@@ -211,9 +211,9 @@ def style_judge() -> str:
 
 def run_experiment(name: str, out: Path) -> Path:
     """The committed run ``name`` of ``RUNS``, made again into ``out``; its summary's path."""
+    from gesto import experiment
     from gesto.generative import CarefulnessClassifier, Sampler
     from gesto.generative.style_judge import StyleJudge
-    from gesto.service import experiment
     from gesto.service.resources import single_threaded_kernels
 
     single_threaded_kernels()  # as `gesto experiment` runs

@@ -1,4 +1,4 @@
-"""The gesto dataset / train / sample commands, through ``service.cli.main`` (``gesto
+"""The gesto dataset / train / sample commands, through ``gesto.cli.main`` (``gesto
 evaluate``: tests/generative/test_generative_evaluate.py)."""
 
 from __future__ import annotations
@@ -8,9 +8,9 @@ import json
 import numpy as np
 import pytest
 
+from gesto.cli.main import main
 from gesto.generative import Sampler
 from gesto.generative.dataset import load_dataset, write_dataset
-from gesto.service.cli import main
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +52,7 @@ def test_sample_gives_the_services_profile_at_any_thread_count():
 
     env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "MKL_NUM_THREADS")}
     argv = ["sample", "--style", "not_careful", "-n", "1", "--seed", "2", "--json"]
-    done = subprocess.run([sys.executable, "-m", "gesto.service.cli", *argv], env=env, check=True,
+    done = subprocess.run([sys.executable, "-m", "gesto.cli", *argv], env=env, check=True,
                           capture_output=True, text=True, cwd=Path(__file__).parents[2])
     listed = json.loads(done.stdout)["profiles"][0]
     # This session runs one thread (tests/conftest.py), as the service does.

@@ -7,12 +7,12 @@ import json
 import numpy as np
 import pytest
 
+from gesto.cli.main import main
 from gesto.generative import evaluate as E
 from gesto.generative import judges as J
 from gesto.generative.baselines import MinimumJerkBells, Replay, Synthesizer, minimum_jerk
 from gesto.generative.dataset import Dataset, write_dataset
 from gesto.generative.synthesize import synthesize_dataset
-from gesto.service.cli import main
 
 DT = 1 / 22
 TINY = J.JudgeConfig(

@@ -7,6 +7,7 @@ import shutil
 import numpy as np
 import pytest
 
+from gesto.cli.main import main
 from gesto.generative.dataset import Dataset, load_dataset, write_dataset
 from gesto.generative.errors import InvalidDataset
 from gesto.generative.recordings import (
@@ -22,7 +23,6 @@ from gesto.generative.recordings import (
     transport_segment,
     trial_numbers,
 )
-from gesto.service.cli import main
 from tests.generative.recording_fixture import write_fixture
 
 

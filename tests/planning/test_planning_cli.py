@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from gesto import planning
-from gesto.service.cli import main
-from gesto.service.commands import plan as command
+from gesto.cli.commands import plan as command
+from gesto.cli.main import main
 from tests.planning.planning_cases import lognormal, minimum_jerk
 
 

@@ -249,7 +249,7 @@ def test_gesto_plan_json_is_strict_json_for_a_constant_profile(tmp_path, capsys)
     """Issue 12, item 7: ``--json`` printed ``"pearson": NaN`` for a constant-speed profile."""
     import json
 
-    from gesto.service.cli import main
+    from gesto.cli.main import main
 
     file = tmp_path / "constant.json"
     file.write_text(json.dumps({"dt": 0.01, "speed": [0.3] * 201}))

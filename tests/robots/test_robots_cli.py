@@ -3,7 +3,7 @@
 import json
 
 from gesto import robots
-from gesto.service.cli import main
+from gesto.cli.main import main
 
 
 def test_robots_json(capsys):

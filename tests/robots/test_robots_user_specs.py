@@ -14,8 +14,8 @@ import pytest
 import yaml
 
 from gesto import robots
+from gesto.cli.main import main
 from gesto.robots.spec import load_spec
-from gesto.service.cli import main
 from gesto.service.robot_check import check_spec_file
 
 EXAMPLE = Path(__file__).parent / "specs" / "ur5.yaml"
@@ -119,7 +119,7 @@ def test_gesto_plan_plans_for_a_user_robot_in_a_fresh_process(tmp_path):
     folder.mkdir()
     shutil.copy(EXAMPLE, folder / "ur5.yaml")
     done = subprocess.run(
-        [sys.executable, "-m", "gesto.service.cli", "plan", "--robot", "ur5", "--plane", "frontal",
+        [sys.executable, "-m", "gesto.cli", "plan", "--robot", "ur5", "--plane", "frontal",
          "--robots-dir", str(folder), "--style", "careful", "--json"],
         capture_output=True, text=True, timeout=240, cwd=Path(__file__).parents[2])
     assert done.returncode == 0, done.stderr

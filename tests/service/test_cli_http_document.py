@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from gesto import robots
-from gesto.service.cli import main
+from gesto.cli.main import main
 
 pytestmark = pytest.mark.slow
 PROFILE = {"dt": 0.05, "speed": [float(v) for v in np.sin(np.linspace(0, np.pi, 40)) ** 2]}

@@ -16,8 +16,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+from gesto.cli.main import GestoParser, build_parser, join_negative_values, main
 from gesto.robots.spec import SPEC_DIR
-from gesto.service.cli import GestoParser, build_parser, join_negative_values, main
 
 GESTO = Path(sys.executable).parent / "gesto"
 QUICK = 2.0  # [s] a refusal that loads no model takes well under this

@@ -13,8 +13,8 @@ import pytest
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
+from gesto.cli.main import main
 from gesto.service import bags, document, pipeline
-from gesto.service.cli import main
 from gesto.service.schemas import TrajectoryRequest
 
 STORE = get_typestore(Stores.ROS2_HUMBLE)

@@ -2,9 +2,9 @@
 
 import csv
 
+from gesto import experiment
+from gesto.cli.main import main
 from gesto.generative import CarefulnessClassifier, Sampler
-from gesto.service import experiment
-from gesto.service.cli import main
 
 
 def test_reduced_experiment_writes_every_file(model_path, tmp_path):

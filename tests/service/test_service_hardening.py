@@ -105,7 +105,7 @@ def test_limits_of_the_server_are_invalid_request_problems_too(client):
 
 
 def test_the_cli_answers_with_messages_not_tracebacks(tmp_path, capsys):
-    from gesto.service.cli import main
+    from gesto.cli.main import main
 
     assert main(["plan", "--style", "careful", "--length", "1e9"]) == 2
     assert "length must be a finite number from 0.001 to 5 m" in capsys.readouterr().err

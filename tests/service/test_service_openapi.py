@@ -3,7 +3,7 @@
 import json
 from pathlib import Path
 
-from gesto.service.commands.serve import openapi_text
+from gesto.cli.commands.serve import openapi_text
 
 SPEC = Path(__file__).parents[2] / "openapi" / "openapi.json"
 

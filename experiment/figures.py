@@ -119,7 +119,7 @@ def draw_legibility(out: Path, rows: list[dict], modes) -> Path:
     """Executed legibility per case (plane, profile) in each mode: the median over the
     repetitions and their interquartile range, one panel per robot and judge, with the
     goal line."""
-    from gesto.service.experiment import LEGIBLE_GOAL
+    from gesto.experiment import LEGIBLE_GOAL
 
     plt = _pyplot()
     robots = sorted({r["robot"] for r in rows})

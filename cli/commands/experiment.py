@@ -37,10 +37,10 @@ def run_experiment(args: argparse.Namespace) -> int:
     check_names(args)  # misspelt robots or planes are refused before the models load
     from tqdm import tqdm
 
+    from gesto import experiment
     from gesto.generative import CarefulnessClassifier, Sampler
     from gesto.generative.style_judge import StyleJudge
     from gesto.planning.validation import check_repetitions
-    from gesto.service import experiment
     from gesto.service.resources import single_threaded_kernels
 
     repetitions = check_repetitions(args.repetitions)
@@ -71,8 +71,8 @@ def check_names(args: argparse.Namespace) -> None:
     """``args.robots`` ("panda,ur5e" and "panda ur5e" alike) and ``args.planes`` as the robots
     name them, in any case, from the spec files alone; ``UnknownRobot`` or ``UnknownPlane``
     suggesting the closest names otherwise."""
+    from gesto.cli.commands.plan import plane_name
     from gesto.robots.registry import robot_name
-    from gesto.service.commands.plan import plane_name
 
     if args.robots:
         args.robots = [robot_name(n) for arg in args.robots for n in arg.split(",") if n]

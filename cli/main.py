@@ -1,4 +1,4 @@
-"""The ``gesto`` command line: one sub-command module per topic under ``service.commands``.
+"""The ``gesto`` command line: one sub-command module per topic under ``gesto.cli.commands``.
 
 An option's value may be a negative number, or a comma list that starts with one, written as
 is: ``--target -0.3,0.2,0.1``, ``--seed -1`` (argparse alone reads ``-0.3,0.2,0.1`` as an
@@ -15,7 +15,7 @@ import re
 import sys
 from collections.abc import Iterable, Sequence
 
-from gesto.service import commands
+from gesto.cli import commands
 
 _NUMBER = r"(?:(?:\d+(?:\.\d*)?|\.\d+)(?:e[-+]?\d+)?|inf(?:inity)?|nan)"
 # A negative number, or a comma list of numbers whose first is negative: "-1", "-0.3,0.2,0.1".

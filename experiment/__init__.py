@@ -134,7 +134,7 @@ def run(out: Path, sampler, classifier=None, repetitions: int = 10, seed: int = 
                 progress(repetitions)
     files = {"results": out / "results.csv"}
     write_csv(files["results"], rows)
-    from gesto.service import experiment_figures
+    from gesto.experiment import figures as experiment_figures
 
     first = [r for r in rows if r["mode"] == modes[0]]
     files.update(experiment_figures.draw_all(out, first, curves))
