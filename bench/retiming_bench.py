@@ -24,7 +24,8 @@ import numpy as np
 
 from gesto.planning import cartesian_path, joint_path, plan, rescale, retime
 from gesto.planning.errors import InfeasibleProfile
-from gesto.planning.retiming import MODES, closest
+from gesto.planning.retiming import GRID_MODES as MODES
+from gesto.planning.retiming import closest
 from gesto.robots import get_robot
 
 

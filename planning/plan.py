@@ -28,8 +28,15 @@ from gesto.planning.legible import (
 )
 from gesto.planning.metrics import Distortion, distortion
 from gesto.planning.profile import MAX_PLANNED_SAMPLES, DesiredMotion, Profile, rescale
-from gesto.planning.retiming import MODES as RETIMING_MODES
-from gesto.planning.retiming import Binding, Envelope, RetimeStatus, Retiming, retime
+from gesto.planning.retiming import (
+    MODES,
+    Binding,
+    Envelope,
+    RetimeStatus,
+    Retiming,
+    check_mode,
+    retime,
+)
 from gesto.planning.tracking import tangential_speed
 from gesto.planning.trajectory import JointTrajectory, check_control_rate
 from gesto.planning.validation import Validation, check_repetitions
@@ -38,13 +45,6 @@ from gesto.robots import Robot, get_robot
 CUT = 0.01  # planned speed this far (relative) below the desired one counts as cut
 NEAR_REST = 0.05  # ... where the desired speed is above this fraction of its peak
 MERGE_GAP = 0.1  # [s]: cuts closer than this are reported as one
-MODES = (*RETIMING_MODES, "legible")  # ``legible`` is ``closest`` with a legibility floor
-
-
-def check_mode(mode) -> str:
-    if not isinstance(mode, str) or mode not in MODES:
-        raise InvalidArgument(f"mode must be one of {', '.join(MODES)}; got {mode!r}")
-    return mode
 
 
 @dataclass(frozen=True)

@@ -13,12 +13,20 @@ from gesto.planning.retiming.closest import (
 from gesto.planning.retiming.constraints import AccelerationLimit, AccelerationRows, VelocityLimit
 from gesto.planning.retiming.grid import DesiredOnGrid, PathGrid, build_grid
 from gesto.planning.retiming.modes import (
+    GRID_MODES,
     LIMIT_TOLERANCE,
     MODES,
     TRAJECTORY_TOLERANCE,
+    Closest,
+    Exact,
+    Problem,
     RetimeStatus,
     Retiming,
+    Scaled,
+    Solution,
+    TimeOptimal,
     check_mode,
+    grid_mode,
     retime,
 )
 from gesto.planning.retiming.parametrization import PathParametrization, parametrize
@@ -33,6 +41,7 @@ from gesto.planning.retiming.usage import (
 )
 
 __all__ = [
+    "GRID_MODES",
     "JERK_WEIGHT",
     "LIMIT_TOLERANCE",
     "MODES",
@@ -40,21 +49,28 @@ __all__ = [
     "AccelerationLimit",
     "AccelerationRows",
     "Binding",
+    "Closest",
     "ClosestProblem",
     "DenseUsage",
     "DesiredOnGrid",
     "Envelope",
+    "Exact",
     "LimitUsage",
     "PathGrid",
     "PathParametrization",
+    "Problem",
     "RetimeStatus",
     "Retiming",
+    "Scaled",
+    "Solution",
+    "TimeOptimal",
     "VelocityLimit",
     "bindings",
     "build_closest",
     "build_grid",
     "check_mode",
     "dense_usage",
+    "grid_mode",
     "limit_usage",
     "parametrize",
     "retime",

@@ -66,7 +66,11 @@ from gesto.planning.retiming.usage import (
 from gesto.planning.trajectory import JointTrajectory, check_control_rate, sample_trajectory
 from gesto.robots.arrays import frozen as _frozen
 
-MODES = ("closest", "time_optimal", "scaled", "exact")
+# The modes solved on the grid (the objects below), and every mode ``planning.plan`` takes:
+# ``legible`` is a search over ``closest`` retimings of the profile slowed down
+# (``retiming.legible``).
+GRID_MODES = ("closest", "time_optimal", "scaled", "exact")
+MODES = (*GRID_MODES, "legible")
 LIMIT_TOLERANCE = 1e-6  # relative: limit use up to 1 + this counts as within the limits
 # What a response promises at its control ticks (``distortion.limit_tolerance``), with room for
 # the jerk slow-down's own sampling: measured worst 0.999999 over 2160 retimings of random
@@ -131,10 +135,118 @@ class Retiming:
         return 1.0 if self.node_factors is None else float(self.node_factors.min())
 
 
-def check_mode(mode) -> str:
-    if not isinstance(mode, str) or mode not in MODES:
-        raise InvalidArgument(f"mode must be one of {', '.join(MODES)}; got {mode!r}")
+def check_mode(mode, modes: tuple[str, ...] = MODES) -> str:
+    if not isinstance(mode, str) or mode not in modes:
+        raise InvalidArgument(f"mode must be one of {', '.join(modes)}; got {mode!r}")
     return mode
+
+
+@dataclass(frozen=True)
+class Problem:
+    """What a mode solves: the joint path on its grid, the desired motion there and its use of
+    the limits (checked between nodes, ``wanted_use``), the limits, TOPP-RA's fastest b on the
+    grid (held to ``FIRST_FACTOR`` of the limits) and the points the checks share."""
+
+    path: JointPath
+    grid: PathGrid
+    wanted: DesiredOnGrid
+    wanted_use: object  # usage.DenseUsage
+    fastest: np.ndarray
+    inner: InteriorPoints
+    v_max: np.ndarray
+    a_max: np.ndarray
+
+
+@dataclass(frozen=True)
+class Solution:
+    """A mode's answer on the grid: b = sdot^2 at the nodes, the time held at each (None: no
+    rests), what the mode did, and how (``Retiming``'s fields of the same names)."""
+
+    b: np.ndarray
+    dwell: np.ndarray | None
+    status: RetimeStatus
+    scale: float = 1.0
+    rounds: int = 0
+    factors: np.ndarray | None = None
+    stretch: float = 1.0
+
+
+class Exact:
+    """The desired motion as it is, or ``InfeasibleProfile`` naming where it passes a limit."""
+
+    name = "exact"
+
+    def solve(self, p: Problem) -> Solution:
+        check_exact(p.wanted_use, parametrize(p.grid.s, p.wanted.b, p.wanted.dwell), p.grid,
+                    p.path.joint_names, p.v_max, p.a_max, FEASIBLE)
+        return Solution(p.wanted.b, p.wanted.dwell, RetimeStatus.UNCHANGED)
+
+
+class Scaled:
+    """The desired motion slowed uniformly by the smallest factor that fits (``scaled.py``)."""
+
+    name = "scaled"
+
+    def solve(self, p: Problem) -> Solution:
+        scale = time_scale(p.wanted_use)
+        scale = 1.0 if scale <= FEASIBLE else scale * (1.0 + LIMIT_TOLERANCE)
+        status = RetimeStatus.UNCHANGED if scale == 1.0 else RetimeStatus.LIMITED
+        return Solution(p.wanted.b / scale**2, p.wanted.dwell * scale, status, scale=scale)
+
+
+class TimeOptimal:
+    """TOPP-RA: the fastest the arm can go, whatever the profile (``time_optimal.py``)."""
+
+    name = "time_optimal"
+
+    def solve(self, p: Problem) -> Solution:
+        v_held, a_held = FIRST_FACTOR * p.v_max, FIRST_FACTOR * p.a_max
+
+        def solve(k: np.ndarray) -> tuple[np.ndarray, int]:
+            if not np.any(k < FIRST_FACTOR):
+                return p.fastest, 0  # the grid itself until a node is tightened
+            return time_optimal(p.path, p.grid.held(k / FIRST_FACTOR), v_held, a_held), 0
+
+        b, rounds, factors, stretch = _within_limits(solve, p)
+        return Solution(b, None, RetimeStatus.TIME_OPTIMAL, rounds=rounds, factors=factors,
+                        stretch=stretch)
+
+
+class Closest:
+    """The feasible motion nearest the desired one (``closest.py``): the desired motion itself
+    when it fits; else, without a jerk term, TOPP-RA capped by the desired b (the pointwise
+    largest feasible b under it), with one, the CasADi QP."""
+
+    name = "closest"
+
+    def __init__(self, jerk_weight: float = JERK_WEIGHT) -> None:
+        self.jerk_weight = check_jerk_weight(jerk_weight)
+
+    def solve(self, p: Problem) -> Solution:
+        if p.wanted_use.worst <= FEASIBLE:  # feasible: closest's answer (its objective is 0)
+            return Solution(p.wanted.b, p.wanted.dwell, RetimeStatus.UNCHANGED)
+        v_held, a_held = FIRST_FACTOR * p.v_max, FIRST_FACTOR * p.a_max
+
+        def solve(k: np.ndarray) -> tuple[np.ndarray, int]:
+            held = p.grid.held(k / FIRST_FACTOR)  # the grid itself until a node is tightened
+            if self.jerk_weight == 0.0:
+                return time_optimal(p.path, held, v_held, a_held, cap=p.wanted.b), 0
+            problem = build_closest(p.grid, p.wanted.b, VelocityLimit(v_held).bounds(held),
+                                    AccelerationLimit(a_held).rows(held), self.jerk_weight)
+            solution = solve_closest(problem, p.fastest)
+            return solution.b, solution.rounds
+
+        b, rounds, factors, stretch = _within_limits(solve, p)
+        return Solution(b, p.wanted.dwell, RetimeStatus.LIMITED, rounds=rounds,
+                        factors=factors, stretch=stretch)
+
+
+def grid_mode(mode: str, jerk_weight: float = JERK_WEIGHT):
+    """The mode object named ``mode`` (one of ``GRID_MODES``); ``jerk_weight`` is closest's."""
+    weight = check_jerk_weight(jerk_weight)
+    name = check_mode(mode, GRID_MODES)
+    return Closest(weight) if name == "closest" else {
+        "time_optimal": TimeOptimal, "scaled": Scaled, "exact": Exact}[name]()
 
 
 def check_jerk_weight(weight) -> float:
@@ -145,9 +257,11 @@ def check_jerk_weight(weight) -> float:
     return float(weight)
 
 
-def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
+def retime(path: JointPath, desired: DesiredMotion, mode="closest",
            control_rate: float = 100.0, jerk_weight: float = JERK_WEIGHT) -> Retiming:
-    """Time-parametrize ``path`` after ``desired`` within the robot's joint limits.
+    """Time-parametrize ``path`` after ``desired`` within the robot's joint limits, in
+    ``mode``: a mode object (``Closest``, ``TimeOptimal``, ``Scaled``, ``Exact``: ``solve`` on
+    a ``Problem``) or one's name (``GRID_MODES``).
 
     ``desired`` must cover the path's length and start and end at rest (``rescale(profile,
     path.cartesian.length)`` makes it so).
@@ -158,9 +272,8 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
     in ``exact`` mode when the profile breaks a limit, and ``RetimingFailed`` when no
     parametrization exists.
     """
-    mode = check_mode(mode)
+    strategy = grid_mode(mode, jerk_weight) if isinstance(mode, str) else mode
     rate = check_control_rate(control_rate)
-    weight = check_jerk_weight(jerk_weight)
     timings: dict[str, float] = {}
     clock = time.perf_counter()
 
@@ -176,47 +289,18 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
 
     inner = interior_points(path, grid)  # every limit check of this retiming shares them
     wanted_use = dense_usage(path, grid, wanted.b, v_max, a_max, inner)
-    scale, rounds, dwell, stretch = 1.0, 0, wanted.dwell, 1.0
-    factors = np.ones(grid.size)
-    if mode == "exact":
-        check_exact(wanted_use, parametrize(grid.s, wanted.b, dwell), grid,
-                    path.joint_names, v_max, a_max, FEASIBLE)
-        b, status = wanted.b, RetimeStatus.UNCHANGED
-    elif mode == "scaled":
-        scale = time_scale(wanted_use)
-        scale = 1.0 if scale <= FEASIBLE else scale * (1.0 + LIMIT_TOLERANCE)
-        b, dwell = wanted.b / scale**2, wanted.dwell * scale
-        status = RetimeStatus.UNCHANGED if scale == 1.0 else RetimeStatus.LIMITED
-    elif mode == "closest" and wanted_use.worst <= FEASIBLE:
-        # The desired motion is feasible: it is closest's answer (its objective is 0 there).
-        b, status = wanted.b, RetimeStatus.UNCHANGED
-    else:
-        v_held, a_held = FIRST_FACTOR * v_max, FIRST_FACTOR * a_max
-
-        def solve(k: np.ndarray) -> tuple[np.ndarray, int]:
-            tightened = bool(np.any(k < FIRST_FACTOR))
-            held = grid.held(k / FIRST_FACTOR)  # the grid itself until a node is tightened
-            if mode == "time_optimal":
-                return (time_optimal(path, held, v_held, a_held) if tightened else fastest), 0
-            if weight == 0.0:  # the pointwise-largest feasible b under the desired one
-                return time_optimal(path, held, v_held, a_held, cap=wanted.b), 0
-            problem = build_closest(grid, wanted.b, VelocityLimit(v_held).bounds(held),
-                                    AccelerationLimit(a_held).rows(held), weight)
-            solution = solve_closest(problem, fastest)
-            return solution.b, solution.rounds
-
-        b, rounds, factors, stretch = _within_limits(solve, path, grid, v_max, a_max, inner)
-        if mode == "time_optimal":
-            dwell, status = None, RetimeStatus.TIME_OPTIMAL
-        else:
-            status = RetimeStatus.LIMITED
+    solution = strategy.solve(Problem(path, grid, wanted, wanted_use, fastest, inner, v_max,
+                                      a_max))
+    b, dwell, status, scale = solution.b, solution.dwell, solution.status, solution.scale
+    rounds, stretch = solution.rounds, solution.stretch
+    factors = np.ones(grid.size) if solution.factors is None else solution.factors
     parametrization = parametrize(grid.s, b, dwell)
     jerk_scale, jerk_use = 1.0, None
     if limits.jerk is not None:
         # Checked on the robot's own controller ticks, where it checks (jerk.py).
         parametrization, jerk_scale, jerk_use = within_jerk(
             path, grid.s, b, dwell, np.asarray(limits.jerk), path.robot.spec.controller.rate,
-            exact=mode == "exact", control_rate=rate)
+            exact=strategy.name == "exact", control_rate=rate)
         if jerk_scale > 1.0 and status is RetimeStatus.UNCHANGED:
             status = RetimeStatus.LIMITED
     clock = _lap(timings, "solve", clock)
@@ -233,7 +317,7 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
                         VelocityLimit(v_max / stretch),
                         AccelerationLimit(a_max / stretch**2).rows(held))
     found = bindings(usage, parametrization.departure, path.joint_names)
-    return Retiming(mode=mode, status=status, trajectory=trajectory,
+    return Retiming(mode=strategy.name, status=status, trajectory=trajectory,
                     parametrization=parametrization, envelope=envelope, grid=grid,
                     desired=wanted, time_scale=scale, bindings=found, qp_rounds=rounds,
                     node_factors=_frozen(factors), stretch=stretch, jerk_scale=jerk_scale,
@@ -241,15 +325,14 @@ def retime(path: JointPath, desired: DesiredMotion, mode: str = "closest",
                     timings=MappingProxyType(timings))
 
 
-def _within_limits(solve, path: JointPath, grid: PathGrid, v_max: np.ndarray,
-                   a_max: np.ndarray, inner: InteriorPoints
-                   ) -> tuple[np.ndarray, int, np.ndarray, float]:
+def _within_limits(solve, p: Problem) -> tuple[np.ndarray, int, np.ndarray, float]:
     """``solve(k)`` (b on the grid within k_i times the limits at node i, and its QP rounds)
     for the first k from ``FIRST_FACTOR`` down whose answer stays within the limits between
     nodes as well: each round tightens the two nodes of every interval the last answer
     overshot, by the square of that interval's overshoot, and no other node. Returns b, the QP
     rounds, k (N,) and the stretch: when ``TIGHTENING_ROUNDS`` solves still overshoot, the last
     answer slowed uniformly (b divided by the stretch squared) until it fits."""
+    path, grid, v_max, a_max, inner = p.path, p.grid, p.v_max, p.a_max, p.inner
     k, rounds = np.full(grid.size, FIRST_FACTOR), 0
     for _ in range(TIGHTENING_ROUNDS):
         cancellation.check()

@@ -17,7 +17,8 @@ from hypothesis import strategies as st
 from gesto.planning import RetimeStatus, retime
 from gesto.planning.errors import InfeasibleProfile
 from gesto.planning.profile import MAX_PLANNED_SAMPLES
-from gesto.planning.retiming import MODES, TRAJECTORY_TOLERANCE, closest, dense_usage
+from gesto.planning.retiming import GRID_MODES as MODES
+from gesto.planning.retiming import TRAJECTORY_TOLERANCE, closest, dense_usage
 from tests.planning.planning_cases import ROBOTS, Profile, case_for, check_jerk_slowdown
 
 
